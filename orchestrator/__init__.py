@@ -1,0 +1,1 @@
+"""Co-simulation master, FMU build pipeline, scenarios and the ``mscosim`` command line."""

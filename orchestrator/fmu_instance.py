@@ -1,0 +1,169 @@
+"""One FMU loaded with FMPy for manual stepping: checks, parameters, vectorised I/O, cleanup."""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.fmi2 import calloc as _calloc
+from fmpy.fmi2 import free as _free
+from fmpy.logging import addLoggerProxy
+from fmpy.model_description import ModelDescription
+
+from .errors import UserError
+
+
+def load_model_description(path: Path) -> ModelDescription:
+    """The model description of an FMI 2.0 co-simulation FMU, or a UserError saying why not."""
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"FMU file {path} does not exist; run `mscosim build` or fix the path.")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # noqa: BLE001 - fmpy raises many kinds for a broken archive
+        raise UserError(f"{path} is not a readable FMU ({exc}).") from None
+    if md.fmiVersion != "2.0":
+        raise UserError(f"{path} is an FMI {md.fmiVersion} FMU; mscosim needs FMI 2.0.")
+    if md.coSimulation is None:
+        raise UserError(
+            f"{path} is a model-exchange-only FMU; mscosim steps co-simulation FMUs. "
+            "Export it for co-simulation."
+        )
+    return md
+
+
+_STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+
+
+def _callbacks(messages: list[str]) -> fmi2CallbackFunctions:
+    """FMI callbacks whose logger appends "[STATUS] message" lines to ``messages``."""
+
+    def logger(env: object, instance: bytes, status: int, category: bytes, msg: bytes) -> None:
+        label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
+        if status > 0:
+            messages.append(f"[{label}] {msg.decode('utf-8', 'replace')}")
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
+    addLoggerProxy(ctypes.byref(cb))
+    return cb
+
+
+class FmuInstance:
+    """An instantiated co-simulation FMU with name-based access and one call per vector."""
+
+    def __init__(self, path: Path, instance_name: str) -> None:
+        self.path = Path(path)
+        self.md = load_model_description(self.path)
+        self.name = instance_name
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        #: Warning and error messages the FMU logged, oldest first.
+        self.messages: list[str] = []
+        self._callbacks = _callbacks(self.messages)
+        self._unzip = extract(str(self.path))
+        self._fmu: FMU2Slave | None = None
+        self._initialized = False
+        try:
+            self._fmu = FMU2Slave(
+                guid=self.md.guid, unzipDirectory=self._unzip,
+                modelIdentifier=self.md.coSimulation.modelIdentifier,
+                instanceName=instance_name,
+            )
+            self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+        except Exception as exc:
+            self.close()
+            raise UserError(
+                f"{self.path.name} could not be instantiated ({exc}): {self.last_message()}"
+            ) from None
+
+    # -- helpers --------------------------------------------------------------------
+    def vrs(self, names: Iterable[str]) -> list[int]:
+        """Value references of ``names``; a UserError names any the FMU lacks."""
+        names = list(names)
+        missing = [n for n in names if n not in self.variables]
+        if missing:
+            raise UserError(f"{self.path.name} has no variable {', '.join(missing)}")
+        return [self.variables[n].valueReference for n in names]
+
+    def set_parameters(self, values: Mapping[str, float]) -> None:
+        """Set parameter start values by name (before initialisation)."""
+        if not values:
+            return
+        for name in values:
+            var = self.variables.get(name)
+            if var is None:
+                raise UserError(
+                    f"{self.path.name} has no parameter {name!r}; see `fmpy info {self.path}`."
+                )
+            if var.causality not in ("parameter", "input"):
+                raise UserError(f"{name!r} of {self.path.name} is an {var.causality}, not a "
+                                "parameter")
+        self._fmu.setReal(self.vrs(values), [float(v) for v in values.values()])
+
+    def initialize(self, start_time: float = 0.0, stop_time: float | None = None) -> None:
+        fmu = self._fmu
+        fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+        fmu.enterInitializationMode()
+        try:
+            fmu.exitInitializationMode()
+        except FMICallException as exc:
+            raise UserError(
+                f"{self.path.name} refused its parameters ({exc}): {self.last_message()}"
+            ) from None
+        self._initialized = True
+
+    def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
+        self._fmu.setReal(vrs, values)
+
+    def get_real(self, vrs: Sequence[int]) -> np.ndarray:
+        return np.asarray(self._fmu.getReal(vrs))
+
+    def do_step(self, t: float, h: float) -> None:
+        self._fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    def last_message(self) -> str:
+        """The FMU's own error messages (not the wrapper's), or a hint that it logged none."""
+        own = [m for m in self.messages if m.startswith("[ERROR]")]
+        return " ".join(own or self.messages[-1:]) or "the FMU logged no message"
+
+    @property
+    def raw(self) -> FMU2Slave:
+        """The FMPy object, for hot loops that bind its methods once."""
+        return self._fmu
+
+    def close(self) -> None:
+        """Terminate and free the instance and delete the extracted files; safe to repeat."""
+        fmu, self._fmu = self._fmu, None
+        if fmu is not None:
+            if self._initialized:
+                try:
+                    fmu.terminate()
+                except Exception:  # noqa: BLE001, S110 - a failed FMU may refuse terminate
+                    pass
+            try:
+                fmu.freeInstance()
+            except Exception:  # noqa: BLE001, S110
+                pass
+        if self._unzip:
+            shutil.rmtree(self._unzip, ignore_errors=True)
+            self._unzip = None
+
+    def __enter__(self) -> FmuInstance:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

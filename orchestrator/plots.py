@@ -1,0 +1,86 @@
+"""PNG plots of co-simulation results (matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+
+def _time_axis(t: np.ndarray) -> tuple[np.ndarray, str]:
+    return (t / 60.0, "time (min)") if t[-1] > 600.0 else (t, "time (s)")
+
+
+def plot_panels(
+    df: pd.DataFrame,
+    panels: Sequence[tuple[str, str, float]],
+    path: Path,
+    title: str = "",
+) -> Path:
+    """One panel per (column, y label, scale) against time; columns missing are skipped."""
+    panels = [p for p in panels if p[0] in df.columns]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 1.9 * len(panels) + 0.6), sharex=True)
+    axes = np.atleast_1d(axes)
+    t, xlabel = _time_axis(df["time"].to_numpy())
+    for ax, (column, label, scale) in zip(axes, panels):
+        ax.plot(t, df[column].to_numpy() * scale, lw=0.6)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel(xlabel)
+    if title:
+        axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_msi_curves(curves: Mapping[str, pd.DataFrame], path: Path, title: str = "") -> Path:
+    """MSI against time, one line per labelled result (Fig. 15 style)."""
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for label, df in curves.items():
+        t = df["time"].to_numpy() / 60.0
+        ax.plot(t, df["msi"].to_numpy(), label=label)
+    ax.set_xlabel("time (min)")
+    ax.set_ylabel("MSI (%)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_xy(
+    x: Sequence[float], ys: Mapping[str, Sequence[float]], xlabel: str, ylabel: str, path: Path,
+    title: str = "", loglog: bool = False,
+) -> Path:
+    """Marked lines of y against x (MSI against amplitude or speed, convergence curves)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for label, y in ys.items():
+        ax.plot(x, y, "o-", label=label)
+    if loglog:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+    if len(ys) > 1:
+        ax.legend()
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+MSI_PANELS = (("msi", "MSI (%)", 1.0), ("conflict", "conflict (m/s²)", 1.0))

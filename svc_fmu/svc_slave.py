@@ -1,0 +1,74 @@
+"""FMU adapter of the SVC core: the slave class ``SVC`` that ``mscosim build`` packages.
+
+Ports follow ``shared/reference/interfaces.md``: inputs ``f_x, f_y, f_z`` (head specific
+force, m/s^2, head axes) and ``omega_x, omega_y, omega_z`` (head angular velocity, rad/s);
+outputs ``msi`` (%) and ``conflict`` (m/s^2) and the sensed and estimated verticals.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from fmi_slave.core_slave import CoreSlave, Var
+from svc_fmu.integrator import MAX_STEP, SVCStepper
+from svc_fmu.params import GRAVITY, IN1, SVCParams
+
+_PARAM_DOC = {
+    "K_a": ("1", "internal-model gain on the true acceleration"),
+    "K_omega": ("1", "internal-model gain on the angular velocity"),
+    "K_omegac": ("1", "canal-conflict feedback gain"),
+    "K_vc": ("1/s", "integrated vertical-conflict feedback gain"),
+    "K_ac": ("1", "sensed-acceleration conflict feedback gain"),
+    "tau_d": ("s", "semicircular-canal time constant"),
+    "tau_a": ("s", "canal adaptation time constant"),
+    "tau": ("s", "low-pass time constant of the vertical estimate"),
+    "P": ("%", "asymptotic MSI of a saturated conflict"),
+    "tau_I": ("s", "time constant of each MSI accumulation lag"),
+    "b": ("m/s2", "conflict at which the Hill function is one half"),
+    "n": ("1", "Hill-function exponent"),
+    "g0": ("m/s2", "magnitude of gravity"),
+}
+
+
+class SVC(CoreSlave):
+    """6-DOF subjective-vertical-conflict motion-sickness model (IN1 parameters)."""
+
+    author = "mscosim"
+    description = (
+        "6-DOF subjective vertical conflict model (Inoue, Liu & Wada 2023, IN1 parameters): "
+        "head specific force and angular velocity in, motion sickness incidence out"
+    )
+
+    PARAMETERS = tuple(
+        Var(f.name, _PARAM_DOC[f.name][0],
+            f"{_PARAM_DOC[f.name][1]} (default: IN1 set)", getattr(IN1, f.name))
+        for f in dataclasses.fields(SVCParams)
+    ) + (Var("max_step", "s", "longest internal integration step", MAX_STEP),)
+    INPUTS = (
+        Var("f_x", "m/s2", "head specific force, x (forward), head axes"),
+        Var("f_y", "m/s2", "head specific force, y (left), head axes"),
+        Var("f_z", "m/s2", "head specific force, z (up), head axes; 9.81 upright at rest",
+            GRAVITY),
+        Var("omega_x", "rad/s", "head angular velocity about x (roll), head axes"),
+        Var("omega_y", "rad/s", "head angular velocity about y (pitch), head axes"),
+        Var("omega_z", "rad/s", "head angular velocity about z (yaw), head axes"),
+    )
+    OUTPUTS = (
+        Var("msi", "%", "motion sickness incidence"),
+        Var("conflict", "m/s2", "magnitude of the vertical conflict |v_s - v_hat|"),
+        Var("hill", "1", "Hill function of the conflict"),
+        Var("v_s_x", "m/s2", "sensed vertical, x"),
+        Var("v_s_y", "m/s2", "sensed vertical, y"),
+        Var("v_s_z", "m/s2", "sensed vertical, z", GRAVITY),
+        Var("v_hat_x", "m/s2", "internal-model (estimated) vertical, x"),
+        Var("v_hat_y", "m/s2", "internal-model (estimated) vertical, y"),
+        Var("v_hat_z", "m/s2", "internal-model (estimated) vertical, z", GRAVITY),
+    )
+
+    def make_params(self, values: dict[str, float]) -> SVCParams:
+        values = dict(values)
+        self._max_step = values.pop("max_step")
+        return SVCParams(**values).validate()
+
+    def make_model(self, params: SVCParams) -> SVCStepper:
+        return SVCStepper(params, self._max_step)
