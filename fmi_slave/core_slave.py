@@ -3,8 +3,8 @@
 A subclass declares its variables as :class:`Var` tables and implements
 :meth:`CoreSlave.make_params` and :meth:`CoreSlave.make_model`; this base registers the
 variables, validates parameters at the end of initialisation, holds the inputs first-order
-across each step (docs/architecture.md), and refuses non-finite inputs or states with an FMI
-error and a log message that names the variable.
+across each step (docs/architecture.md), and refuses unphysical parameters, non-finite inputs
+or states with an error in the FMU log that names the variable and a discarded step.
 """
 
 from __future__ import annotations
@@ -38,10 +38,6 @@ class CoreModel(Protocol):
     def outputs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray: ...
 
 
-class ModelError(Exception):
-    """A failure the FMU reports as fmi2Error with a message for the user."""
-
-
 class CoreSlave(Fmi2Slave):
     """Base of the project's FMU slaves; subclasses fill the class attributes below."""
 
@@ -73,6 +69,21 @@ class CoreSlave(Fmi2Slave):
         self._x = np.zeros(0)
         self._u_prev = np.zeros(len(self.INPUTS))
         self._failed = False
+        # Every variable is a Real registered in order, so a value reference indexes this.
+        self._vr_names = [v.name for v in (*self.PARAMETERS, *self.INPUTS, *self.OUTPUTS)]
+        self._input_names = [v.name for v in self.INPUTS]
+        self._output_names = [v.name for v in self.OUTPUTS]
+
+    # pythonfmu's get_real/set_real check types and call a lambda per value; these two
+    # look the attribute up directly, which matters at 100 000s of steps.
+    def get_real(self, vrs: list[int]) -> list[float]:
+        d, names = self.__dict__, self._vr_names
+        return [d[names[vr]] for vr in vrs]
+
+    def set_real(self, vrs: list[int], values: list[float]) -> None:
+        d, names = self.__dict__, self._vr_names
+        for vr, value in zip(vrs, values):
+            d[names[vr]] = float(value)
 
     # -- to be provided by subclasses -------------------------------------------------
     def make_params(self, values: dict[str, float]) -> Any:
@@ -84,40 +95,35 @@ class CoreSlave(Fmi2Slave):
         raise NotImplementedError
 
     # -- FMI ----------------------------------------------------------------------------
-    def _fail(self, message: str) -> None:
-        # During initialisation pythonfmu turns the exception into fmi2Fatal; the log message
-        # is what names the problem.
-        self._failed = True
-        self.log(message, Fmi2Status.error)
-        raise ModelError(message)
-
+    # Nothing here raises into pythonfmu: its C++ layer turns an exception into fmi2Fatal and,
+    # in pythonfmu 0.7.0, corrupts the heap on the way (a crash at the next garbage
+    # collection). A refused initialisation is logged as an error and the FMU then discards
+    # every step; a refused step returns False, which pythonfmu reports as fmi2Discard.
     def _failed_step(self, message: str) -> bool:
         self._failed = True
         self.log(message, Fmi2Status.error)
         return False
 
-    def _start_inputs(self) -> np.ndarray:
-        u = np.array([getattr(self, v.name) for v in self.INPUTS], dtype=float)
-        if not np.all(np.isfinite(u)):
-            bad = [v.name for v, val in zip(self.INPUTS, u.tolist()) if not math.isfinite(val)]
-            self._fail(f"{type(self).__name__}: start value of input {', '.join(bad)} is not "
-                       "finite; set a finite value before initialisation.")
-        return u
 
     def _publish(self, y: np.ndarray) -> None:
-        for var, value in zip(self.OUTPUTS, y.tolist()):
-            setattr(self, var.name, value)
+        self.__dict__.update(zip(self._output_names, y.tolist()))
 
     def exit_initialization_mode(self) -> None:
+        name = type(self).__name__
         values = {v.name: float(getattr(self, v.name)) for v in self.PARAMETERS}
         try:
-            params = self.make_params(values)
-            self._model = self.make_model(params)
+            model = self.make_model(self.make_params(values))
         except ValueError as exc:
-            self._fail(f"{type(self).__name__}: invalid parameter: {exc}")
-        self._x = self._model.initial_state()
-        self._u_prev = self._start_inputs()
-        self._publish(self._model.outputs(self._x, self._u_prev))
+            self._failed_step(f"{name}: invalid parameter: {exc}")
+            return
+        u = np.array([getattr(self, n) for n in self._input_names], dtype=float)
+        if not np.all(np.isfinite(u)):
+            bad = [n for n, val in zip(self._input_names, u.tolist()) if not math.isfinite(val)]
+            self._failed_step(f"{name}: start value of input {', '.join(bad)} is not finite; "
+                              "set a finite value before initialisation.")
+            return
+        self._model, self._x, self._u_prev = model, model.initial_state(), u
+        self._publish(model.outputs(self._x, u))
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         # A refused step returns False (fmi2Discard in pythonfmu) rather than raising (which
@@ -127,10 +133,12 @@ class CoreSlave(Fmi2Slave):
         name = type(self).__name__
         if not step_size > 0.0:
             return self._failed_step(f"{name}: step size {step_size!r} must be > 0 s")
-        u1 = np.array([getattr(self, v.name) for v in self.INPUTS], dtype=float)
-        if not np.all(np.isfinite(u1)):
+        d = self.__dict__
+        values = [d[n] for n in self._input_names]
+        u1 = np.array(values)
+        if not math.isfinite(math.fsum(values)):
             bad = ", ".join(
-                f"{v.name}={val}" for v, val in zip(self.INPUTS, u1.tolist())
+                f"{n}={val}" for n, val in zip(self._input_names, values)
                 if not math.isfinite(val)
             )
             return self._failed_step(
@@ -141,7 +149,7 @@ class CoreSlave(Fmi2Slave):
             x = self._model.step(self._x, self._u_prev, u1, step_size)
         except (FloatingPointError, ValueError) as exc:
             return self._failed_step(f"{name} at t={current_time:.6g} s: {exc}")
-        if not np.all(np.isfinite(x)):
+        if not math.isfinite(x @ x):  # one reduction; overflow to inf counts as divergence
             return self._failed_step(
                 f"{name}: the state became non-finite in the step from t={current_time:.6g} s "
                 f"(h={step_size:.6g} s); the input is too large for the model or the step is "

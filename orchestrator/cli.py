@@ -53,6 +53,61 @@ def _cmd_msi(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fmu_dir(args: argparse.Namespace) -> Path:
+    from . import fmu_build
+
+    return Path(args.fmus) if getattr(args, "fmus", None) else fmu_build.default_fmu_dir()
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .master import run_scenario
+    from .results import print_summary, write_result
+    from .scenario import load
+
+    scenario = load(args.scenario)
+    changes = {k: v for k, v in (("duration", args.duration), ("step", args.step)) if v}
+    if args.step and scenario.output_interval < args.step:
+        changes["output_interval"] = args.step
+    if args.passenger:
+        changes["passenger_fmu"] = str(Path(args.passenger).resolve())
+    if changes:
+        scenario = scenario.replace(**changes)
+    out = Path(args.out) if args.out else Path("out") / scenario.name
+    result = run_scenario(scenario, _fmu_dir(args), progress=True)
+    paths = write_result(result, out, fmt=args.format)
+    print_summary(result)
+    print(f"wrote {', '.join(str(p) for p in paths)}")
+    return 0 if result.complete else 3
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from . import reproduce
+
+    out = Path(args.out) if args.out else Path("out") / args.what
+    if args.what == "table1":
+        table = reproduce.table1(out, _fmu_dir(args), args.duration, args.step, args.workers)
+        print(reproduce._markdown(table))
+        print(f"wrote {out / 'table1.csv'}, {out / 'table1.md'} and the Fig. 15 plots in {out}")
+        return 0 if table["complete"].all() else 3
+    result = reproduce.zamzuri(out, _fmu_dir(args), args.duration)
+    s = result.summary
+    print(f"Zamzuri validation: steering {s['calibrated_steer_amplitude_deg']:.3f} deg gives a "
+          f"lateral acceleration amplitude of {s['lat_acc_amplitude']:.3f} m/s² "
+          f"(target {s['target_lat_acc_amplitude']} m/s²)")
+    print(f"  head roll amplitude {s['head_roll_amplitude_deg']:.2f} deg "
+          f"(Zamzuri et al. 2018: about {s['paper_head_roll_amplitude_deg']:.0f} deg)")
+    print(f"wrote {out}")
+    return 0 if result.complete else 3
+
+
+def _cmd_check_fmu(args: argparse.Namespace) -> int:
+    from .port_check import check_fmu
+
+    report = check_fmu(Path(args.fmu), args.role)
+    print(report.text())
+    return 0 if report.ok else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mscosim",
@@ -71,6 +126,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/msi", help="output folder (default out/msi)")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
     p.set_defaults(func=_cmd_msi)
+
+    p = sub.add_parser("run", help="co-simulate a scenario (TOML) through the three FMUs")
+    p.add_argument("scenario", help="scenario file, e.g. scenarios/case2-2.toml")
+    p.add_argument("--out", help="output folder (default out/<scenario name>)")
+    p.add_argument("--duration", type=float, help="override the ride length (s)")
+    p.add_argument("--step", type=float, help="override the communication step (s)")
+    p.add_argument("--passenger", help="passenger FMU to use instead of the scenario's")
+    p.add_argument("--format", choices=("csv", "parquet"), default="csv",
+                   help="time-series file format (parquet needs pyarrow)")
+    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("reproduce", help="reproduce the seed paper's results")
+    p.add_argument("what", choices=("table1", "zamzuri"))
+    p.add_argument("--out", help="output folder (default out/<what>)")
+    p.add_argument("--duration", type=float, help="shorten the rides (s)")
+    p.add_argument("--step", type=float, help="override the communication step (s)")
+    p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("check-fmu", help="check an FMU against the port contract of a role")
+    p.add_argument("fmu")
+    p.add_argument("--role", required=True, choices=("vehicle", "passenger", "svc"))
+    p.set_defaults(func=_cmd_check_fmu)
 
     for register in _EXTRA_COMMANDS:
         register(sub)

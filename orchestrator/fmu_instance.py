@@ -118,6 +118,7 @@ class FmuInstance:
         fmu = self._fmu
         fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
         fmu.enterInitializationMode()
+        logged = len(self.messages)
         try:
             fmu.exitInitializationMode()
         except FMICallException as exc:
@@ -125,6 +126,11 @@ class FmuInstance:
                 f"{self.path.name} refused its parameters ({exc}): {self.last_message()}"
             ) from None
         self._initialized = True
+        # pythonfmu cannot return fmi2Error without crashing (fmi_slave/core_slave.py), so
+        # the project's FMUs log the error and discard steps: treat a logged error as refusal.
+        errors = [m for m in self.messages[logged:] if m.startswith(("[ERROR]", "[FATAL]"))]
+        if errors:
+            raise UserError(f"{self.path.name} refused its initialisation: {' '.join(errors)}")
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
         self._fmu.setReal(vrs, values)

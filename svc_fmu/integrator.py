@@ -65,21 +65,23 @@ def linear_matrices(p: SVCParams) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
-def rotate_gravity(g: np.ndarray, omega_mid: Sequence[float], h: float, g0: float) -> np.ndarray:
+def rotate_gravity(
+    g: Sequence[float], omega_mid: Sequence[float], h: float, g0: float
+) -> list[float]:
     """Solve g' = -omega x g over ``h`` for constant ``omega_mid``: a rotation by -omega h."""
     r0, r1, r2 = -omega_mid[0] * h, -omega_mid[1] * h, -omega_mid[2] * h
+    g_0, g_1, g_2 = g
     angle = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     if angle == 0.0:
-        return g.copy()
+        return [g_0, g_1, g_2]
     k0, k1, k2 = r0 / angle, r1 / angle, r2 / angle
-    g_0, g_1, g_2 = g.tolist()
     c, s = math.cos(angle), math.sin(angle)
     kg = (k0 * g_0 + k1 * g_1 + k2 * g_2) * (1.0 - c)
     o0 = g_0 * c + (k1 * g_2 - k2 * g_1) * s + k0 * kg
     o1 = g_1 * c + (k2 * g_0 - k0 * g_2) * s + k1 * kg
     o2 = g_2 * c + (k0 * g_1 - k1 * g_0) * s + k2 * kg
     scale = g0 / math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
-    return np.array((o0 * scale, o1 * scale, o2 * scale))
+    return [o0 * scale, o1 * scale, o2 * scale]
 
 
 class SVCStepper:
@@ -95,17 +97,10 @@ class SVCStepper:
         self._am = am
         self._bm = np.array(((p.P / p.tau_I**2,), (0.0,)))
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
-        # Rows 0-2: omega_s - omega; rows 3-5: (omega_hat_s - K_omega omega - K_omegac omega_s)
-        # times (1 + K_omegac), both linear in the vestibular states.
-        zero3 = np.zeros(3)
-        eye = np.eye(eq.N_VESTIBULAR)
-        cols = []
-        for i in range(eq.N_VESTIBULAR):
-            ws = eq.canal_output(eye[i], zero3, p)
-            cols.append(np.concatenate((ws, eye[i][eq.X_HSCC])))
-        scale = np.concatenate((np.ones(3), np.full(3, 1.0 / (1.0 + p.K_omegac))))
-        self._omega_maps = np.column_stack(cols) * scale[:, None]
-        self._k_hat = (p.K_omega / (1.0 + p.K_omegac), p.K_omegac / (1.0 + p.K_omegac))
+        self._c1 = 1.0 / p.tau_d + 1.0 / p.tau_a
+        self._c2 = 1.0 / (p.tau_d * p.tau_a)
+        self._k_hat = (1.0 / (1.0 + p.K_omegac), p.K_omega / (1.0 + p.K_omegac),
+                       p.K_omegac / (1.0 + p.K_omegac))
 
     def initial_state(self) -> np.ndarray:
         """The rest equilibrium (see :func:`svc_fmu.equations.initial_state`)."""
@@ -113,7 +108,9 @@ class SVCStepper:
 
     def outputs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Outputs in the order of :data:`svc_fmu.equations.OUTPUT_NAMES`."""
-        return eq.outputs(x, u, self.p)
+        xs = x.tolist()
+        c = self._conflict(xs)
+        return np.array([xs[22], c, eq.hill(c, self.p), *xs[6:12]])
 
     def _matrices(self, h: float) -> tuple[np.ndarray, ...]:
         mats = self._cache.get(h)
@@ -121,7 +118,8 @@ class SVCStepper:
             phi, g0, g1, hphi1, hphi2 = foh_discretize(self._a, self._b, h)
             predictor = np.hstack((phi, g0, g1, hphi1[:, 6:12]))
             mphi, mg0, mg1, _, _ = foh_discretize(self._am, self._bm, h)
-            mats = (predictor, hphi2[:, 6:12], mphi, mg0[:, 0], mg1[:, 0])
+            mats = (predictor, hphi2[:, 6:12], mphi.ravel().tolist(), mg0[:, 0].tolist(),
+                    mg1[:, 0].tolist())
             if len(self._cache) > 64:
                 self._cache.clear()
             self._cache[h] = mats
@@ -129,49 +127,60 @@ class SVCStepper:
 
     def step(self, x: np.ndarray, u0: np.ndarray, u1: np.ndarray, h: float) -> np.ndarray:
         """Advance the 23 states over ``h`` with input linear from ``u0`` to ``u1``."""
+        xs, ua, ub = x.tolist(), u0.tolist(), u1.tolist()
         n_sub = max(1, math.ceil(h / self.max_step - 1e-9))
         if n_sub == 1:
-            return self._substep(x, u0, u1, h)
+            return np.array(self._substep(xs, ua, ub, h))
         hs = h / n_sub
         for k in range(n_sub):
-            ua = u0 + (u1 - u0) * (k / n_sub)
-            ub = u0 + (u1 - u0) * ((k + 1) / n_sub)
-            x = self._substep(x, ua, ub, hs)
-        return x
+            wa, wb = k / n_sub, (k + 1) / n_sub
+            xs = self._substep(xs, [p + (q - p) * wa for p, q in zip(ua, ub)],
+                               [p + (q - p) * wb for p, q in zip(ua, ub)], hs)
+        return np.array(xs)
 
-    def _transport(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
-        # eq.transport in scalar arithmetic: on 3-vectors numpy's per-call overhead would
-        # triple the cost of a step; tests check the two agree.
-        s0, s1, s2, s3, s4, s5 = (self._omega_maps @ z).tolist()
-        w0, w1, w2 = w
-        ws0, ws1, ws2 = s0 + w0, s1 + w1, s2 + w2
-        kw, kc = self._k_hat
-        wh0 = s3 + kw * w0 + kc * ws0
-        wh1 = s4 + kw * w1 + kc * ws1
-        wh2 = s5 + kw * w2 + kc * ws2
-        v0, v1, v2, e0, e1, e2 = z[6:12].tolist()
-        return np.array((
+    # The step works on Python lists and floats: on vectors of 3 to 23 elements numpy's
+    # per-call overhead would triple its cost. Tests check it against the equations module.
+    def _transport(self, z: Sequence[float], w: Sequence[float]) -> list[float]:
+        """eq.transport: (v_s x omega_s, v_hat x omega_hat_s) = (-omega_s x v_s, ...)."""
+        c1, c2 = self._c1, self._c2
+        kx, kw, kc = self._k_hat
+        ws0 = c1 * z[3] + c2 * z[0] + w[0]
+        ws1 = c1 * z[4] + c2 * z[1] + w[1]
+        ws2 = c1 * z[5] + c2 * z[2] + w[2]
+        wh0 = kx * z[12] + kw * w[0] + kc * ws0
+        wh1 = kx * z[13] + kw * w[1] + kc * ws1
+        wh2 = kx * z[14] + kw * w[2] + kc * ws2
+        v0, v1, v2, e0, e1, e2 = z[6:12]
+        return [
             v1 * ws2 - v2 * ws1, v2 * ws0 - v0 * ws2, v0 * ws1 - v1 * ws0,
             e1 * wh2 - e2 * wh1, e2 * wh0 - e0 * wh2, e0 * wh1 - e1 * wh0,
-        ))
+        ]
 
-    def _hill(self, z: np.ndarray) -> float:
-        d0, d1, d2 = (z[6:9] - z[9:12]).tolist()
-        return eq.hill(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), self.p)
+    @staticmethod
+    def _conflict(z: Sequence[float]) -> float:
+        d0, d1, d2 = z[6] - z[9], z[7] - z[10], z[8] - z[11]
+        return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
-    def _substep(self, x: np.ndarray, u0: np.ndarray, u1: np.ndarray, h: float) -> np.ndarray:
-        predictor, p2n, mphi, mg0, mg1 = self._matrices(h)
-        z0 = x[: eq.N_VESTIBULAR]
-        g_start = x[eq.G]
-        omega0, omega1 = u0[3:6].tolist(), u1[3:6].tolist()
+    def _substep(self, xs: list[float], u0: list[float], u1: list[float], h: float
+                 ) -> list[float]:
+        predictor, p2n, (m00, m01, m10, m11), (a0, b0), (a1, b1) = self._matrices(h)
+        p = self.p
+        z0, g_start = xs[:18], xs[18:21]
+        w0, w1 = u0[3:6], u1[3:6]
         g_end = rotate_gravity(
-            g_start, [0.5 * (a + b) for a, b in zip(omega0, omega1)], h, self.p.g0
+            g_start, [0.5 * (w0[0] + w1[0]), 0.5 * (w0[1] + w1[1]), 0.5 * (w0[2] + w1[2])],
+            h, p.g0,
         )
-        n0 = self._transport(z0, omega0)
-        a = predictor @ np.concatenate((z0, u0, g_start, u1, g_end, n0))
-        z1 = a + p2n @ (self._transport(a, omega1) - n0)
-        m1 = mphi @ x[21:23] + mg0 * self._hill(z0) + mg1 * self._hill(z1)
-        return np.concatenate((z1, g_end, m1))
+        n0 = self._transport(z0, w0)
+        a = (predictor @ np.array(z0 + u0 + g_start + u1 + g_end + n0)).tolist()
+        na = self._transport(a, w1)
+        corr = (p2n @ np.array([q - r for q, r in zip(na, n0)])).tolist()
+        z1 = [q + r for q, r in zip(a, corr)]
+        h0 = eq.hill(self._conflict(xs), p)
+        h1 = eq.hill(self._conflict(z1), p)
+        d, m = xs[21], xs[22]
+        return z1 + g_end + [m00 * d + m01 * m + a0 * h0 + a1 * h1,
+                             m10 * d + m11 * m + b0 * h0 + b1 * h1]
 
 
 @lru_cache(maxsize=16)

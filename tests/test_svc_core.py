@@ -110,13 +110,15 @@ def test_gravity_rotation_is_exact_for_constant_rate():
     np.testing.assert_allclose(out, (0.0, -G * np.sin(angle), G * np.cos(angle)), atol=1e-12)
 
 
-@pytest.mark.parametrize("h", [0.01, 0.05, 0.1])
-def test_scalar_transport_matches_equations(h):
+def test_scalar_transport_and_outputs_match_the_equations():
     st = SVCStepper(svc_fmu.IN1)
     z = np.random.default_rng(3).normal(size=18)
     omega = np.array((0.3, -0.2, 0.5))
-    np.testing.assert_allclose(st._transport(z, omega.tolist()), eq.transport(z, omega,
-                               svc_fmu.IN1), rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(st._transport(z.tolist(), omega.tolist()),
+                               eq.transport(z, omega, svc_fmu.IN1), rtol=1e-13, atol=1e-13)
+    x = np.concatenate((z, np.zeros(5)))
+    np.testing.assert_allclose(st.outputs(x, None), eq.outputs(x, None, svc_fmu.IN1),
+                               rtol=1e-14)
 
 
 def test_exponential_integrator_is_second_order_against_solve_ivp():

@@ -1,0 +1,298 @@
+"""The co-simulation master: three FMUs stepped together with FMPy.
+
+Wiring is the connection table of :mod:`orchestrator.connections`. Each communication step
+runs in Gauss-Seidel order, vehicle -> passenger -> SVC, each FMU fed its upstream outputs at
+the new time (no lag per link); a Jacobi step (every FMU fed the outputs of the previous step)
+is there for comparison. Values move in one ``setReal`` and one ``getReal`` call per FMU and
+step. In two-way coupling the passenger's seat reactions reach the vehicle one step late (the
+loop is closed explicitly across a step: pythonfmu FMUs cannot roll back, and the passenger
+is 5 % of the car's mass, so an iteration would buy nothing; docs/coupling.md measures it).
+
+On an FMU error or Ctrl-C the rows computed so far are kept in the result, which says so.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import connections as conn
+from .errors import UserError
+from .fmu_instance import FmuInstance
+from .scenario import Scenario, coerce
+
+GAUSS_SEIDEL = "gauss-seidel"
+JACOBI = "jacobi"
+
+
+@dataclass
+class Result:
+    """A co-simulation's recorded outputs, its summary, and whether it ran to the end."""
+
+    scenario: Scenario
+    df: pd.DataFrame
+    summary: dict[str, Any] = field(default_factory=dict)
+    complete: bool = True
+    message: str = ""
+
+
+def resolve_fmu(name: str, fmu_dir: Path, base_dir: Path | None = None) -> Path:
+    """An FMU path: as given if it exists, else relative to the scenario, else in fmu_dir."""
+    path = Path(name)
+    for candidate in (path, (base_dir / path) if base_dir else None, fmu_dir / path):
+        if candidate is not None and candidate.is_file():
+            return candidate
+    raise UserError(f"FMU {name} not found (looked in {fmu_dir}"
+                    f"{' and ' + str(base_dir) if base_dir else ''}); build it with "
+                    "`mscosim build` or give its path")
+
+
+def _outputs(fmu: FmuInstance) -> list[str]:
+    return [v.name for v in fmu.md.modelVariables if v.causality == "output"]
+
+
+def prepare_steering(scenario: Scenario) -> Scenario:
+    """Resolve a lat_acc_sine steering into a plain sine by calibrating the vehicle core."""
+    st = scenario.steering
+    if st.kind != "lat_acc_sine" or st.amplitude_deg:
+        return scenario
+    from vehicle_fmu.calibration import steer_amplitude_for_lat_acc
+
+    amp = steer_amplitude_for_lat_acc(scenario.vehicle_params(), st.target_lat_acc,
+                                      st.frequency_hz)
+    import dataclasses
+
+    return dataclasses.replace(scenario, steering=dataclasses.replace(
+        st, amplitude_deg=math.degrees(amp)))
+
+
+def summarize(df: pd.DataFrame, scenario: Scenario) -> dict[str, Any]:
+    """MSI milestones and the amplitudes of the periodic part (second half of the ride)."""
+    from .head_motion import msi_milestones
+
+    t = df["time"].to_numpy()
+    out: dict[str, Any] = msi_milestones(t, df["msi"].to_numpy()) if len(df) else {}
+    late = t >= 0.5 * t[-1] if len(t) else t
+
+    def amplitude(column: str, scale: float = 1.0) -> float | None:
+        if column not in df or not late.any():
+            return None
+        y = df[column].to_numpy()[late]
+        return float(0.5 * (y.max() - y.min()) * scale)
+
+    for key, column, scale in (
+        ("lat_acc_amplitude", "lat_acc", 1.0),
+        ("head_roll_amplitude_deg", "head_roll", 180.0 / math.pi),
+        ("head_roll_rel_amplitude_deg", "head_roll_rel", 180.0 / math.pi),
+        ("roll_amplitude_deg", "roll", 180.0 / math.pi),
+        ("steer_amplitude_deg", "steer", 180.0 / math.pi),
+        ("seat_ay_amplitude", "seat_ay", 1.0),
+    ):
+        value = amplitude(column, scale)
+        if value is not None:
+            out[key] = value
+    out["simulated_s"] = float(t[-1]) if len(t) else 0.0
+    out["step_s"] = scenario.step
+    out["coupling"] = scenario.coupling
+    return out
+
+
+class _Progress:
+    """A tqdm bar for rides that take more than a few seconds; silent otherwise."""
+
+    def __init__(self, total_s: float, enabled: bool) -> None:
+        self._bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=round(total_s), unit="s sim", delay=2.0, leave=False,
+                             dynamic_ncols=True)
+        self._last = 0
+
+    def update(self, t: float) -> None:
+        if self._bar is not None and int(t) > self._last:
+            self._bar.update(int(t) - self._last)
+            self._last = int(t)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def run_scenario(
+    scenario: Scenario | Mapping[str, Any] | str | Path,
+    fmu_dir: Path | None = None,
+    *,
+    method: str = GAUSS_SEIDEL,
+    progress: bool = False,
+    build: bool = True,
+    timing: bool = False,
+) -> Result:
+    """Co-simulate one scenario through the three FMUs and return its result.
+
+    Pure in the sense sweeps need: scenario in, result out, picklable; the FMUs are built
+    into ``fmu_dir`` first when missing or stale (``build=False`` skips that check).
+    With ``timing`` the summary adds the wall time spent inside each FMU.
+    """
+    from . import fmu_build
+
+    scenario = prepare_steering(coerce(scenario))
+    fmu_dir = Path(fmu_dir) if fmu_dir is not None else fmu_build.default_fmu_dir()
+    if build:
+        fmu_build.ensure_fmus(fmu_dir)
+    if method not in (GAUSS_SEIDEL, JACOBI):
+        raise UserError(f"unknown master method {method!r}; use {GAUSS_SEIDEL} or {JACOBI}")
+    paths = {
+        "vehicle": resolve_fmu("Vehicle.fmu", fmu_dir),
+        "passenger": resolve_fmu(scenario.passenger_fmu, fmu_dir, scenario.base_dir),
+        "svc": resolve_fmu("SVC.fmu", fmu_dir),
+    }
+    from .port_check import check_role
+
+    for role, path in paths.items():
+        check_role(path, role)
+    wall0 = time.perf_counter()
+    fmus: dict[str, FmuInstance] = {}
+    try:
+        for role, path in paths.items():
+            fmus[role] = FmuInstance(path, role)
+        return _cosimulate(scenario, fmus, method, progress, wall0, timing)
+    finally:
+        for fmu in fmus.values():
+            fmu.close()
+
+
+def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
+                progress: bool, wall0: float, timing: bool) -> Result:
+    veh, pas, svc = fmus["vehicle"], fmus["passenger"], fmus["svc"]
+    veh.set_parameters(scenario.vehicle)
+    pas.set_parameters(scenario.passenger)
+    svc.set_parameters(scenario.svc_parameters())
+
+    h = scenario.step
+    n_steps = int(round(scenario.duration / h))
+    every = int(round(scenario.output_interval / h))
+    steer = scenario.steering.signal(scenario.base_dir)(np.arange(n_steps + 1) * h).tolist()
+    two_way = scenario.coupling == "two-way"
+
+    out_names = {role: _outputs(f) for role, f in fmus.items()}
+    v_idx = {n: i for i, n in enumerate(out_names["vehicle"])}
+    p_idx = {n: i for i, n in enumerate(out_names["passenger"])}
+    vp_src = [v_idx[s] for s, _ in conn.VEHICLE_TO_PASSENGER]
+    ps_src = [p_idx[s] for s, _ in conn.PASSENGER_TO_SVC]
+    pv_src = [p_idx[s] for s, _ in conn.PASSENGER_TO_VEHICLE]
+    v_in = veh.vrs(["steer"] + ([d for _, d in conn.PASSENGER_TO_VEHICLE] if two_way else []))
+    p_in = pas.vrs([d for _, d in conn.VEHICLE_TO_PASSENGER])
+    s_in = svc.vrs([d for _, d in conn.PASSENGER_TO_SVC])
+    v_out, p_out, s_out = (fmus[r].vrs(out_names[r]) for r in ("vehicle", "passenger", "svc"))
+
+    # Initialisation in dependency order, so every FMU starts from consistent inputs.
+    v_set, v_step, v_get = veh.raw.setReal, veh.raw.doStep, veh.raw.getReal
+    p_set, p_step, p_get = pas.raw.setReal, pas.raw.doStep, pas.raw.getReal
+    s_set, s_step, s_get = svc.raw.setReal, svc.raw.doStep, svc.raw.getReal
+    v_set(v_in[:1], steer[:1])
+    veh.initialize(0.0, scenario.duration)
+    yv = v_get(v_out)
+    p_set(p_in, [yv[i] for i in vp_src])
+    pas.initialize(0.0, scenario.duration)
+    yp = p_get(p_out)
+    s_set(s_in, [yp[i] for i in ps_src])
+    svc.initialize(0.0, scenario.duration)
+    ys = s_get(s_out)
+    # The sedan's mass already carries its occupants; only the passenger's dynamic reaction
+    # is fed back, so the car starts at its own static equilibrium.
+    rest_reaction = [yp[i] for i in pv_src]
+
+    columns = ["time", "steer"] + _column_names(out_names)
+    n_rows = n_steps // every + 1
+    record = np.full((n_rows, len(columns)), np.nan)
+    record[0] = [0.0, steer[0], *yv, *yp, *ys]
+    row = 1
+    spent = [0.0, 0.0, 0.0]
+    clock = time.perf_counter
+    bar = _Progress(scenario.duration, progress and n_steps > 50_000)
+    complete, message, k = True, "", 0
+    try:
+        for k in range(n_steps):
+            t = k * h
+            if timing:
+                c0 = clock()
+            if method == GAUSS_SEIDEL:
+                if two_way:
+                    v_set(v_in, [steer[k + 1], *(yp[i] - r for i, r in
+                                                  zip(pv_src, rest_reaction))])
+                else:
+                    v_set(v_in, [steer[k + 1]])
+                v_step(t, h)
+                yv = v_get(v_out)
+                if timing:
+                    c1 = clock()
+                p_set(p_in, [yv[i] for i in vp_src])
+                p_step(t, h)
+                yp = p_get(p_out)
+                if timing:
+                    c2 = clock()
+                s_set(s_in, [yp[i] for i in ps_src])
+                s_step(t, h)
+                ys = s_get(s_out)
+            else:
+                if two_way:
+                    v_set(v_in, [steer[k + 1], *(yp[i] - r for i, r in
+                                                  zip(pv_src, rest_reaction))])
+                else:
+                    v_set(v_in, [steer[k + 1]])
+                p_set(p_in, [yv[i] for i in vp_src])
+                s_set(s_in, [yp[i] for i in ps_src])
+                v_step(t, h)
+                p_step(t, h)
+                s_step(t, h)
+                yv, yp, ys = v_get(v_out), p_get(p_out), s_get(s_out)
+                if timing:
+                    c1 = c2 = clock()
+            if timing:
+                c3 = clock()
+                spent[0] += c1 - c0
+                spent[1] += c2 - c1
+                spent[2] += c3 - c2
+            if (k + 1) % every == 0:
+                record[row] = [(k + 1) * h, steer[k + 1], *yv, *yp, *ys]
+                row += 1
+                if row % 64 == 0:
+                    bar.update((k + 1) * h)
+    except KeyboardInterrupt:
+        complete = False
+        message = f"interrupted by the user at t = {k * h:.6g} s; results up to then are kept"
+    except Exception as exc:  # noqa: BLE001 - FMPy raises FMICallException/OSError
+        complete = False
+        who = [f"{role}: {f.last_message()}" for role, f in fmus.items() if f.messages]
+        message = (f"co-simulation stopped at t = {k * h:.6g} s: {exc}. "
+                   f"{' '.join(who) or 'No FMU logged a reason.'} Results up to then are kept.")
+    finally:
+        bar.close()
+    df = pd.DataFrame(record[:row], columns=columns)
+    summary = summarize(df, scenario)
+    summary["wall_time_s"] = time.perf_counter() - wall0
+    summary["complete"] = complete
+    if timing:
+        for role, s in zip(("vehicle", "passenger", "svc"), spent):
+            summary[f"time_in_{role}_s"] = s
+    return Result(scenario, df, summary, complete, message)
+
+
+def _column_names(out_names: dict[str, list[str]]) -> list[str]:
+    """Output names as columns; a name two FMUs share is prefixed by the role."""
+    seen: dict[str, int] = {}
+    for names in out_names.values():
+        for n in names:
+            seen[n] = seen.get(n, 0) + 1
+    seen["time"] = seen.get("time", 0) + 1
+    seen["steer"] = seen.get("steer", 0) + 1
+    return [n if seen[n] == 1 else f"{role}.{n}" for role, names in out_names.items()
+            for n in names]

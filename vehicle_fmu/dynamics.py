@@ -1,0 +1,622 @@
+"""Four-wheel vehicle model with Dugoff tyres: the pure-physics core (no FMI).
+
+Seed paper section 2.1, eqs. (1)-(20): constant forward speed U, no pitch, four body degrees of
+freedom (lateral velocity V, yaw rate r, roll rate p, heave velocity W), plus the positions the
+springs and the plots need (roll angle, heave, yaw angle, path X, Y).
+
+Axes and signs (ISO 8855)
+-------------------------
+* Vehicle axes: x forward, y left, z up, origin at the sprung-mass CG ("the CG", height h_cg).
+* Yaw angle/rate positive counter-clockwise seen from above (a left turn has r > 0).
+* Roll angle/rate positive about +x, i.e. right side down; in a left turn (lateral acceleration
+  > 0) the body rolls outward, to the right, so roll > 0. The roll gradient is positive.
+* Heave z, W positive up; z is the displacement from static equilibrium, so the static state is
+  all zeros and the static wheel loads are the weight split m_T g b / (2 L), m_T g a / (2 L).
+* Steering delta: front road-wheel angle, positive to the left (gives r > 0).
+* Slip angles: alpha_f = delta - atan2(V_f, U_f), alpha_r = -atan2(V_r, U_r); a positive slip
+  angle gives a positive (leftward) tyre force. tan(alpha) is formed in closed form,
+  tan(delta - atan2(V_f, U_f)) = (U_f tan delta - V_f) / (U_f + V_f tan delta).
+* Inputs ext_force_y, ext_force_z, ext_moment_x: force and moment the passenger exerts on the
+  seat, body axes, applied at the seat point r_s = (seat_x, seat_y, seat_z) from the CG. Their
+  moment about the CG, r_s x F, enters roll (seat_y F_z - seat_z F_y) and yaw (seat_x F_y); the
+  pitch part (-seat_x F_z) has no degree of freedom to act on and is dropped.
+
+Model
+-----
+Corner kinematics (seed eqs. 1-16). The seed's "w" is multiplied by 1/2 there although it is
+called the half-track; here the corners sit at y = +-track/2 (half the track width). Corner
+forward speeds U_l = U - (track/2) r, U_r = U + (track/2) r; lateral velocity at the roll axis
+(where the unsprung masses and tyres are) V_f = V + a r + (h_cg - h_rc) p,
+V_r = V - b r + (h_cg - h_rc) p; body vertical velocity at a corner W +- (track/2) p (+ left).
+
+Suspension (per corner, forces on the body, positive up): wheel rate k and damper c on the
+corner's vertical deflection z +- (track/2) phi and velocity W +- (track/2) p, plus an anti-roll
+bar per axle whose moment -k_arb phi acts as the force pair -+k_arb phi / track. The rates are
+"at the wheel" (motion ratios folded in).
+
+Normal loads. F_z = static share + dynamic suspension force + the non-suspension load transfer.
+The tyres' lateral forces act at the ground; each axle's unsprung mass passes them to the body
+through the roll centre at h_rc (roll-centre force F_rc = F_y,axle - m_u,axle a_u) and carries
+its own inertia at the wheel centre height h_u = wheel_radius. Moment balance of the axle's
+unsprung part about its ground line gives the geometric/unsprung transfer
+
+    Delta F_z (right = +, left = -) = (h_rc F_y,axle + (h_u - h_rc) m_u,axle a_u) / track
+
+with a_u = dV/dt + (h_cg - h_rc) dp/dt + U r the unsprung masses' lateral acceleration. The
+suspension carries the rest (the sprung mass's inertia at the arm h_cg - h_rc, through roll).
+In a steady turn the total transfer is exactly the whole-car moment balance,
+sum(y_i F_z,i) = -(m_s h_cg + m_u h_u) a_y - m_s g (h_cg - h_rc) phi. Because F_y depends on
+F_z (Dugoff saturation) and a_u on F_y, the loads are found by one fixed-point pass: forces and
+accelerations with the suspension-only loads, transfer from those, then the final forces. In
+Dugoff's linear range F_y does not depend on F_z and the pass is exact; in saturation the axle
+force is nearly insensitive to the left/right split (the contraction factor is about
+mu h_rc / track ~ 0.06), so the remaining error is far below the transfer itself.
+
+Tyres: :mod:`vehicle_fmu.dugoff` at zero longitudinal slip, per corner, with the corner's
+forward speed for the slip velocity. Front forces are in wheel axes: F_y cos(delta) acts
+laterally and, at +-track/2, (track/2) sin(delta) (F_fl - F_fr) acts in yaw; their longitudinal
+part -F_y sin(delta) is dropped because U is held constant (an implied drive force balances it).
+
+Body equations (seed eqs. 17-20), with V, W the sprung CG's body-axis velocity components:
+
+    m_T dV/dt + m_u (h_cg - h_rc) dp/dt
+        = sum F_y - m_T U r + m_s p W + F_ext,y                                     (19)
+    J_x dp/dt - m_s (h_cg - h_rc) dV/dt
+        = M_susp + m_s g (h_cg - h_rc) phi + m_s (h_cg - h_rc) (U r - p W)
+          - (h_cg - h_rc + seat_z) F_ext,y + seat_y F_ext,z + M_ext,x                (18)
+    J_z dr/dt = a F_y,f cos(delta) - b F_y,r + (track/2) sin(delta) (F_fl - F_fr)
+                + seat_x F_ext,y                                                    (17)
+    m_s dW/dt = sum F_susp,dyn + F_ext,z - m_s p V                                  (20)
+
+(18) is the sprung body's roll about its own CG: the suspension moment, the weight acting
+through the CG displaced by -(h_cg - h_rc) phi from the roll axis (linearised in phi: the model
+is first order in the roll angle, sin(phi) differs by < 0.1 % at the 5 deg the car reaches), and
+the roll-centre force m_s a_y,s - F_ext,y at the arm h_cg - h_rc below the CG. (19) sums the
+sprung mass (acceleration dV/dt + U r - p W) and the unsprung masses (dV/dt + (h_cg - h_rc)
+dp/dt + U r; they do not roll). The seed writes the heave cross term with m_T; only the sprung
+mass carries W, so m_s is used. The roll-yaw product of inertia is taken as zero (not in the
+data set). The longitudinal equation is not integrated (U is constant).
+
+Path: yaw' = r, X' = U cos(yaw) - V sin(yaw), Y' = U sin(yaw) + V cos(yaw); roll' = p,
+heave' = W (first order in the roll angle, like the body equations).
+
+Outputs: lat_acc = dV/dt + U r at the CG (interface definition); the seat port is the
+rigid-body transfer of :mod:`vehicle_fmu.seat`, whose CG acceleration also holds the second
+order term -p W, so at a seat on the CG seat_ay = lat_acc - roll_rate * heave_vel.
+
+Integration: :func:`step` is classical RK4 with the input varying linearly across the
+communication step (first-order hold, docs/architecture.md) and ceil(h / max_substep)
+substeps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .params import VehicleParams
+from .seat import seat_acceleration, seat_velocity
+
+__all__ = [
+    "STATE_NAMES",
+    "INPUT_NAMES",
+    "OUTPUT_NAMES",
+    "DEFAULT_MAX_SUBSTEP",
+    "VehicleModel",
+    "model_for",
+    "initial_state",
+    "derivatives",
+    "outputs",
+    "step",
+]
+
+STATE_NAMES: tuple[str, ...] = (
+    "lat_vel",  # m/s    V, CG lateral velocity (body axes)
+    "yaw_rate",  # rad/s  r
+    "roll_rate",  # rad/s  p
+    "roll",  # rad    phi
+    "heave_vel",  # m/s    W
+    "heave",  # m      z, from static equilibrium
+    "yaw",  # rad    psi
+    "x",  # m      X, earth-fixed path
+    "y",  # m      Y, earth-fixed path
+)
+
+INPUT_NAMES: tuple[str, ...] = (
+    "steer",  # rad  front road-wheel angle
+    "ext_force_y",  # N    passenger's lateral force on the seat, body axes
+    "ext_force_z",  # N    passenger's vertical force on the seat, body axes
+    "ext_moment_x",  # N m  passenger's roll moment on the seat
+)
+
+OUTPUT_NAMES: tuple[str, ...] = (
+    # interface outputs (shared/reference/interfaces.md), in this order
+    "seat_vy",  # m/s
+    "seat_vz",  # m/s
+    "seat_ay",  # m/s^2
+    "seat_az",  # m/s^2
+    "roll",  # rad
+    "roll_rate",  # rad/s
+    "roll_acc",  # rad/s^2
+    "yaw_rate",  # rad/s
+    "lat_acc",  # m/s^2
+    "lat_vel",  # m/s
+    # extras
+    "yaw_acc",  # rad/s^2
+    "heave",  # m
+    "heave_vel",  # m/s
+    "heave_acc",  # m/s^2  dW/dt
+    "yaw",  # rad
+    "x",  # m
+    "y",  # m
+    "seat_vx",  # m/s
+    "seat_ax",  # m/s^2
+    "fz_fl",  # N  normal loads (front-left, front-right, rear-left, rear-right)
+    "fz_fr",  # N
+    "fz_rl",  # N
+    "fz_rr",  # N
+    "fy_fl",  # N  tyre lateral forces, wheel axes
+    "fy_fr",  # N
+    "fy_rl",  # N
+    "fy_rr",  # N
+    "alpha_f",  # rad  front slip angle at the axle centre, delta - atan2(V_f, U)
+    "alpha_r",  # rad  rear slip angle at the axle centre, -atan2(V_r, U)
+)
+
+DEFAULT_MAX_SUBSTEP = 0.01
+"""s. Longest RK4 substep of :func:`step` unless the caller gives one; see also
+:meth:`VehicleModel.max_substep`, which shortens it at low speed where the tyre modes are fast."""
+
+# |lambda h| kept below this for the fastest tyre (lateral/yaw) mode: RK4 is stable up to 2.78
+# and accurate to ~1e-4 per step at 0.5; the modes are about (C_f + C_r) / (m U) fast.
+_STIFF_LAMBDA_H = 0.5
+
+_Accel = Callable[..., tuple[float, ...]]
+
+
+def _build_kernels(p: VehicleParams) -> tuple[_Accel, Callable[..., list[float]]]:
+    """Return (accel, advance) closures with every derived constant bound as a cell variable.
+
+    Closures rather than attribute look-ups: the RHS runs ~10^7 times in a two-hour ride and
+    reading a closure cell is the cheapest variable access CPython offers after a local.
+    """
+    u = float(p.speed)
+    a = float(p.a)
+    b = float(p.b)
+    half = 0.5 * p.track
+    inv_track = 1.0 / p.track
+    hp = p.roll_arm
+    h_rc = float(p.h_rc)
+    m_t = float(p.m_total)
+    m_s = float(p.m_sprung)
+    m_u = p.m_unsprung
+    length = p.wheelbase
+    g = float(p.gravity)
+    mu0 = float(p.mu)
+    a_s = float(p.a_s)
+    c_f = float(p.c_f)
+    c_r = float(p.c_r)
+    two_c_f = 2.0 * c_f
+    two_c_r = 2.0 * c_r
+    k_f = float(p.k_susp_f)
+    k_r = float(p.k_susp_r)
+    d_f = float(p.c_susp_f)
+    d_r = float(p.c_susp_r)
+    arb_f = p.k_arb_f * inv_track
+    arb_r = p.k_arb_r * inv_track
+    sx = float(p.seat_x)
+    sy = float(p.seat_y)
+    sz = float(p.seat_z)
+    inv_jz = 1.0 / p.j_z
+    inv_ms = 1.0 / m_s
+    fz_static_f = m_t * g * b / (2.0 * length)
+    fz_static_r = m_t * g * a / (2.0 * length)
+    # Unsprung masses split like the static loads so that they share the CG's x position.
+    unsprung_f = (p.wheel_radius - h_rc) * m_u * b / length * inv_track
+    unsprung_r = (p.wheel_radius - h_rc) * m_u * a / length * inv_track
+    h_rc_t = h_rc * inv_track
+    ms_g_hp = m_s * g * hp
+    ms_hp = m_s * hp
+    mt_u = m_t * u
+    ext_y_arm = hp + sz
+    # Inverse of the constant lateral/roll mass matrix [[m_T, m_u hp], [-m_s hp, J_x]].
+    det = m_t * p.j_x + m_u * m_s * hp * hp
+    i11 = p.j_x / det
+    i12 = -m_u * hp / det
+    i21 = m_s * hp / det
+    i22 = m_t / det
+    # Unsprung acceleration a_u = dV/dt + hp dp/dt + U r, as a combination of R1, R2.
+    au1 = i11 + hp * i21
+    au2 = i12 + hp * i22
+    den_floor = 1e-9 * u
+
+    def dugoff(t: float, fz: float, two_c: float, c: float, speed: float) -> float:
+        # Inlined copy of dugoff.lateral_force_scalar (tests keep them identical); a local
+        # closure avoids the keyword/default handling of the public function.
+        if fz <= 0.0:
+            return 0.0
+        abs_t = t if t >= 0.0 else -t
+        mu = mu0 * (1.0 - a_s * speed * abs_t)
+        if mu <= 0.0:
+            return 0.0
+        grip = mu * fz
+        demand = two_c * abs_t
+        if grip >= demand:
+            return c * t
+        force = grip - grip * grip / (2.0 * demand)
+        return force if t > 0.0 else -force
+
+    def accel(
+        v: float,
+        r: float,
+        pr: float,
+        phi: float,
+        w: float,
+        z: float,
+        sd: float,
+        cd: float,
+        fey: float,
+        fez: float,
+        mx: float,
+        detail: bool = False,
+    ) -> tuple[float, ...]:
+        """(dV/dt, dr/dt, dp/dt, dW/dt) for steering sin/cos (sd, cd) and external loads."""
+        # Expressions are grouped as (left op right) pairs so that mirroring the input swaps
+        # left and right terms exactly and the mirrored run is bitwise the negated one.
+        ul = u - half * r
+        ur = u + half * r
+        vf = v + a * r + hp * pr
+        vr = v - b * r + hp * pr
+        td = sd / cd
+        den = ul + vf * td
+        t_fl = (ul * td - vf) / (den if den > den_floor else den_floor)
+        den = ur + vf * td
+        t_fr = (ur * td - vf) / (den if den > den_floor else den_floor)
+        t_rl = -vr / (ul if ul > den_floor else den_floor)
+        t_rr = -vr / (ur if ur > den_floor else den_floor)
+
+        zl = z + half * phi
+        zr = z - half * phi
+        wl = w + half * pr
+        wr = w - half * pr
+        bar_f = arb_f * phi
+        bar_r = arb_r * phi
+        s_fl = (-k_f * zl - d_f * wl) - bar_f
+        s_fr = (-k_f * zr - d_f * wr) + bar_f
+        s_rl = (-k_r * zl - d_r * wl) - bar_r
+        s_rr = (-k_r * zr - d_r * wr) + bar_r
+
+        r2 = (
+            half * ((s_fl - s_fr) + (s_rl - s_rr))
+            + ms_g_hp * phi
+            + ms_hp * (u * r - pr * w)
+            - ext_y_arm * fey
+            + sy * fez
+            + mx
+        )
+        r1_rest = fey - mt_u * r + m_s * pr * w
+
+        # Pass 0: suspension-only loads.
+        n_fl = fz_static_f + s_fl
+        n_fr = fz_static_f + s_fr
+        n_rl = fz_static_r + s_rl
+        n_rr = fz_static_r + s_rr
+        f_fl = dugoff(t_fl, n_fl, two_c_f, c_f, ul)
+        f_fr = dugoff(t_fr, n_fr, two_c_f, c_f, ur)
+        f_rl = dugoff(t_rl, n_rl, two_c_r, c_r, ul)
+        f_rr = dugoff(t_rr, n_rr, two_c_r, c_r, ur)
+        fy_f = (f_fl + f_fr) * cd
+        fy_r = f_rl + f_rr
+        a_u = au1 * ((fy_f + fy_r) + r1_rest) + au2 * r2 + u * r
+
+        # Pass 1: add the roll-centre/unsprung transfer found from pass 0.
+        tr_f = h_rc_t * fy_f + unsprung_f * a_u
+        tr_r = h_rc_t * fy_r + unsprung_r * a_u
+        n_fl = n_fl - tr_f
+        n_fr = n_fr + tr_f
+        n_rl = n_rl - tr_r
+        n_rr = n_rr + tr_r
+        f_fl = dugoff(t_fl, n_fl, two_c_f, c_f, ul)
+        f_fr = dugoff(t_fr, n_fr, two_c_f, c_f, ur)
+        f_rl = dugoff(t_rl, n_rl, two_c_r, c_r, ul)
+        f_rr = dugoff(t_rr, n_rr, two_c_r, c_r, ur)
+        fy_f = (f_fl + f_fr) * cd
+        fy_r = f_rl + f_rr
+
+        r1 = (fy_f + fy_r) + r1_rest
+        vd = i11 * r1 + i12 * r2
+        pd = i21 * r1 + i22 * r2
+        rd = (a * fy_f - b * fy_r + half * sd * (f_fl - f_fr) + sx * fey) * inv_jz
+        wd = (((s_fl + s_fr) + (s_rl + s_rr)) + fez) * inv_ms - pr * v
+        if detail:
+            return (vd, rd, pd, wd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr)
+        return (vd, rd, pd, wd)
+
+    def advance(
+        x: Sequence[float], u0: Sequence[float], u1: Sequence[float], h: float, n: int
+    ) -> list[float]:
+        """RK4 over n substeps of h / n, input linear from u0 to u1 (plain floats in and out)."""
+        v, r, pr, phi, w, z, psi, px, py = x
+        d0, y0, z0, m0 = u0
+        dd = u1[0] - d0
+        dy = u1[1] - y0
+        dz = u1[2] - z0
+        dm = u1[3] - m0
+        hs = h / n
+        h2 = 0.5 * hs
+        h6 = hs / 6.0
+        inv_n = 1.0 / n
+        sd_a = math.sin(d0)
+        cd_a = math.cos(d0)
+        sin = math.sin
+        cos = math.cos
+        for k in range(n):
+            s_m = (k + 0.5) * inv_n
+            s_b = (k + 1) * inv_n
+            s_a = k * inv_n
+            ya = y0 + dy * s_a
+            za = z0 + dz * s_a
+            ma = m0 + dm * s_a
+            dl_m = d0 + dd * s_m
+            sd_m = sin(dl_m)
+            cd_m = cos(dl_m)
+            ym = y0 + dy * s_m
+            zm = z0 + dz * s_m
+            mm = m0 + dm * s_m
+            dl_b = d0 + dd * s_b
+            sd_b = sin(dl_b)
+            cd_b = cos(dl_b)
+            yb = y0 + dy * s_b
+            zb = z0 + dz * s_b
+            mb = m0 + dm * s_b
+
+            # stage 1
+            a1, b1, c1, e1 = accel(v, r, pr, phi, w, z, sd_a, cd_a, ya, za, ma)
+            cp = cos(psi)
+            sp = sin(psi)
+            x1 = u * cp - v * sp
+            q1 = u * sp + v * cp
+            # stage 2
+            v2 = v + h2 * a1
+            r2 = r + h2 * b1
+            p2 = pr + h2 * c1
+            f2 = phi + h2 * pr
+            w2 = w + h2 * e1
+            z2 = z + h2 * w
+            s2 = psi + h2 * r
+            a2, b2, c2, e2 = accel(v2, r2, p2, f2, w2, z2, sd_m, cd_m, ym, zm, mm)
+            cp = cos(s2)
+            sp = sin(s2)
+            x2 = u * cp - v2 * sp
+            q2 = u * sp + v2 * cp
+            # stage 3
+            v3 = v + h2 * a2
+            r3 = r + h2 * b2
+            p3 = pr + h2 * c2
+            f3 = phi + h2 * p2
+            w3 = w + h2 * e2
+            z3 = z + h2 * w2
+            s3 = psi + h2 * r2
+            a3, b3, c3, e3 = accel(v3, r3, p3, f3, w3, z3, sd_m, cd_m, ym, zm, mm)
+            cp = cos(s3)
+            sp = sin(s3)
+            x3 = u * cp - v3 * sp
+            q3 = u * sp + v3 * cp
+            # stage 4
+            v4 = v + hs * a3
+            r4 = r + hs * b3
+            p4 = pr + hs * c3
+            f4 = phi + hs * p3
+            w4 = w + hs * e3
+            z4 = z + hs * w3
+            s4 = psi + hs * r3
+            a4, b4, c4, e4 = accel(v4, r4, p4, f4, w4, z4, sd_b, cd_b, yb, zb, mb)
+            cp = cos(s4)
+            sp = sin(s4)
+            x4 = u * cp - v4 * sp
+            q4 = u * sp + v4 * cp
+
+            # Positions first: their stage derivatives are the old velocities.
+            phi = phi + h6 * (pr + 2.0 * (p2 + p3) + p4)
+            z = z + h6 * (w + 2.0 * (w2 + w3) + w4)
+            psi = psi + h6 * (r + 2.0 * (r2 + r3) + r4)
+            px = px + h6 * (x1 + 2.0 * (x2 + x3) + x4)
+            py = py + h6 * (q1 + 2.0 * (q2 + q3) + q4)
+            v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+            r = r + h6 * (b1 + 2.0 * (b2 + b3) + b4)
+            pr = pr + h6 * (c1 + 2.0 * (c2 + c3) + c4)
+            w = w + h6 * (e1 + 2.0 * (e2 + e3) + e4)
+            sd_a = sd_b
+            cd_a = cd_b
+        return [v, r, pr, phi, w, z, psi, px, py]
+
+    return accel, advance
+
+
+def _as_floats(values: ArrayLike, size: int, what: str) -> list[float]:
+    """Plain Python floats: scalar arithmetic on them is ~3x faster than on numpy scalars."""
+    if type(values) is np.ndarray:
+        out = values.tolist()
+    else:
+        out = [float(v) for v in values]  # type: ignore[union-attr]
+    if len(out) != size:
+        raise ValueError(f"{what} has {len(out)} entries, expected {size}")
+    return out
+
+
+class VehicleModel:
+    """The vehicle core bound to one parameter set, with its derived constants precomputed.
+
+    The module-level functions of the core contract (:func:`derivatives`, :func:`outputs`,
+    :func:`step`) are thin wrappers that look this object up by parameter identity; an FMU
+    adapter can hold a ``VehicleModel`` directly and skip that look-up.
+    """
+
+    def __init__(self, params: VehicleParams) -> None:
+        self.params = params.validate()
+        self._accel, self._advance = _build_kernels(params)
+        # Fastest tyre (lateral/yaw) decay rate, diagonal estimate of the bicycle matrix, 1/s.
+        p = params
+        self.tyre_rate = 2.0 * (p.c_f + p.c_r) / (p.m_total * p.speed) + 2.0 * (
+            p.a**2 * p.c_f + p.b**2 * p.c_r
+        ) / (p.j_z * p.speed)
+        # Default RK4 substep (s): shortened at low speed, where the tyre modes speed up as 1/U,
+        # so that |lambda h| stays at 0.5, well inside RK4's stability limit of 2.78.
+        self.max_substep = min(DEFAULT_MAX_SUBSTEP, _STIFF_LAMBDA_H / self.tyre_rate)
+
+    def initial_state(self) -> NDArray[np.float64]:
+        """Static equilibrium, straight ahead at the origin: all states zero."""
+        return np.zeros(len(STATE_NAMES))
+
+    def derivatives(self, x: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
+        """dx/dt in the order of STATE_NAMES for state x and input u (order of INPUT_NAMES)."""
+        v, r, pr, phi, w, z, psi, _, _ = _as_floats(x, 9, "state")
+        delta, fey, fez, mx = _as_floats(u, 4, "input")
+        vd, rd, pd, wd = self._accel(
+            v, r, pr, phi, w, z, math.sin(delta), math.cos(delta), fey, fez, mx
+        )
+        u0 = self.params.speed
+        cp = math.cos(psi)
+        sp = math.sin(psi)
+        return np.array([vd, rd, pd, pr, wd, w, r, u0 * cp - v * sp, u0 * sp + v * cp])
+
+    def outputs(self, x: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
+        """Output vector in the order of OUTPUT_NAMES."""
+        p = self.params
+        v, r, pr, phi, w, z, psi, px, py = _as_floats(x, 9, "state")
+        delta, fey, fez, mx = _as_floats(u, 4, "input")
+        (vd, rd, pd, wd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr) = self._accel(
+            v, r, pr, phi, w, z, math.sin(delta), math.cos(delta), fey, fez, mx, True
+        )
+        speed = p.speed
+        svx, svy, svz = seat_velocity(speed, v, w, pr, r, p.seat_x, p.seat_y, p.seat_z)
+        sax, say, saz = seat_acceleration(
+            speed, v, w, pr, r, vd, wd, pd, rd, p.seat_x, p.seat_y, p.seat_z
+        )
+        hp = p.roll_arm
+        alpha_f = delta - math.atan2(v + p.a * r + hp * pr, speed)
+        alpha_r = -math.atan2(v - p.b * r + hp * pr, speed)
+        # Loads of lifted wheels are reported as 0, as the tyre sees them.
+        return np.array(
+            [
+                svy,
+                svz,
+                say,
+                saz,
+                phi,
+                pr,
+                pd,
+                r,
+                vd + speed * r,
+                v,
+                rd,
+                z,
+                w,
+                wd,
+                psi,
+                px,
+                py,
+                svx,
+                sax,
+                max(n_fl, 0.0),
+                max(n_fr, 0.0),
+                max(n_rl, 0.0),
+                max(n_rr, 0.0),
+                f_fl,
+                f_fr,
+                f_rl,
+                f_rr,
+                alpha_f,
+                alpha_r,
+            ]
+        )
+
+    def step(
+        self,
+        x: ArrayLike,
+        u0: ArrayLike,
+        u1: ArrayLike,
+        h: float,
+        max_substep: float | None = None,
+    ) -> NDArray[np.float64]:
+        """Advance the state by one communication step h (s), input linear from u0 to u1.
+
+        RK4 with ceil(h / max_substep) substeps; ``max_substep`` defaults to
+        :attr:`max_substep`. Raises ``FloatingPointError`` if the state becomes non-finite.
+        """
+        xs = _as_floats(x, 9, "state")
+        ua = _as_floats(u0, 4, "u0")
+        ub = _as_floats(u1, 4, "u1")
+        if not math.isfinite(ua[0] + ua[1] + ua[2] + ua[3] + ub[0] + ub[1] + ub[2] + ub[3]):
+            raise ValueError(f"non-finite vehicle input: u0={ua}, u1={ub}")
+        if not h > 0.0:
+            if h == 0.0:
+                return np.array(xs)
+            raise ValueError(f"communication step h = {h!r} must be >= 0")
+        hmax = self.max_substep if max_substep is None else max_substep
+        if not hmax > 0.0:
+            raise ValueError(f"max_substep = {max_substep!r} must be > 0")
+        n = math.ceil(h / hmax - 1e-9)
+        try:
+            out = self._advance(xs, ua, ub, h, n if n > 1 else 1)
+            finite = math.isfinite(sum(out))
+        except (ValueError, OverflowError, ZeroDivisionError):
+            # math.sin/cos raise ValueError on an infinite yaw angle.
+            finite = False
+        if not finite:
+            raise FloatingPointError(
+                f"vehicle state became non-finite over a step of {h} s ({n} substeps) from "
+                f"x={xs}, u0={ua}, u1={ub}. Likely causes: max_substep too long for the tyre "
+                f"modes at speed {self.params.speed} m/s (try <= {self.max_substep:.4g} s), "
+                "a slip angle beyond 90 deg (yaw rate or steer far out of range), or inputs "
+                "(ext_force_*, ext_moment_x) large enough to overturn the body."
+            )
+        return np.array(out)
+
+
+# Identity-keyed cache: hashing a 28-field dataclass on every step() would cost ~2 us.
+_MODELS: dict[int, tuple[VehicleParams, VehicleModel]] = {}
+_MODELS_MAX = 64
+
+
+def model_for(p: VehicleParams) -> VehicleModel:
+    """The (cached) :class:`VehicleModel` of parameter object ``p``."""
+    hit = _MODELS.get(id(p))
+    if hit is not None and hit[0] is p:
+        return hit[1]
+    model = VehicleModel(p)
+    if len(_MODELS) >= _MODELS_MAX:
+        _MODELS.clear()
+    # Keeping p in the entry keeps it alive, so its id cannot be reused while cached.
+    _MODELS[id(p)] = (p, model)
+    return model
+
+
+def initial_state(p: VehicleParams) -> NDArray[np.float64]:
+    """Static equilibrium, straight ahead at the origin: all states zero."""
+    return model_for(p).initial_state()
+
+
+def derivatives(x: ArrayLike, u: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
+    """dx/dt (order of STATE_NAMES) for state x and input u (order of INPUT_NAMES)."""
+    return model_for(p).derivatives(x, u)
+
+
+def outputs(x: ArrayLike, u: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
+    """Output vector (order of OUTPUT_NAMES) for state x and input u."""
+    return model_for(p).outputs(x, u)
+
+
+def step(
+    x: ArrayLike,
+    u0: ArrayLike,
+    u1: ArrayLike,
+    h: float,
+    p: VehicleParams,
+    max_substep: float | None = None,
+) -> NDArray[np.float64]:
+    """Advance x over one communication step h with the input linear from u0 to u1 (RK4)."""
+    return model_for(p).step(x, u0, u1, h, max_substep)

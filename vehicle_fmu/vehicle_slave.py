@@ -1,0 +1,99 @@
+"""FMU adapter of the vehicle core: the slave class ``Vehicle`` that ``mscosim build`` packages.
+
+Ports follow ``shared/reference/interfaces.md``: input ``steer`` (front road-wheel angle, rad)
+and the passenger's reaction on the seat (``ext_force_y``, ``ext_force_z``, ``ext_moment_x``;
+zero for the one-way "active bond"); outputs the seat port and the body motion, plus extras.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from fmi_slave.core_slave import CoreSlave, Var
+from vehicle_fmu.dynamics import OUTPUT_NAMES, VehicleModel
+from vehicle_fmu.params import VehicleParams
+
+_DEFAULTS = VehicleParams()
+
+_PARAMS = {
+    "speed": ("m/s", "constant cruising speed U"),
+    "mu": ("1", "tyre-road friction coefficient at zero slip velocity"),
+    "seat_x": ("m", "seat point ahead of the CG"),
+    "seat_y": ("m", "seat point left of the CG (negative: right-hand seat)"),
+    "seat_z": ("m", "seat point above the CG"),
+    "m_total": ("kg", "total vehicle mass"),
+    "m_sprung": ("kg", "sprung mass"),
+    "j_z": ("kg.m2", "yaw moment of inertia about the CG"),
+    "j_x": ("kg.m2", "roll moment of inertia of the sprung mass about its CG"),
+    "a": ("m", "CG to front axle"),
+    "b": ("m", "CG to rear axle"),
+    "track": ("m", "track width (corners at +-track/2)"),
+    "h_cg": ("m", "CG height above the ground"),
+    "h_rc": ("m", "roll-axis height above the ground"),
+    "wheel_radius": ("m", "wheel radius (height of the unsprung masses)"),
+    "c_f": ("N/rad", "cornering stiffness of one front tyre"),
+    "c_r": ("N/rad", "cornering stiffness of one rear tyre"),
+    "c_x": ("N", "longitudinal slip stiffness of one tyre (unused at constant speed)"),
+    "a_s": ("s/m", "Dugoff friction reduction with slip velocity"),
+    "k_susp_f": ("N/m", "front wheel rate"),
+    "k_susp_r": ("N/m", "rear wheel rate"),
+    "c_susp_f": ("N.s/m", "front damper rate at the wheel"),
+    "c_susp_r": ("N.s/m", "rear damper rate at the wheel"),
+    "k_arb_f": ("N.m/rad", "front anti-roll bar stiffness"),
+    "k_arb_r": ("N.m/rad", "rear anti-roll bar stiffness"),
+    "gravity": ("m/s2", "gravitational acceleration"),
+}
+
+_OUTPUTS = {
+    "seat_vy": ("m/s", "seat lateral velocity, vehicle axes"),
+    "seat_vz": ("m/s", "seat vertical velocity, vehicle axes"),
+    "seat_ay": ("m/s2", "seat lateral inertial acceleration, vehicle axes, gravity excluded"),
+    "seat_az": ("m/s2", "seat vertical inertial acceleration, vehicle axes, gravity excluded"),
+    "roll": ("rad", "body roll angle (positive right side down)"),
+    "roll_rate": ("rad/s", "body roll rate"),
+    "roll_acc": ("rad/s2", "body roll acceleration"),
+    "yaw_rate": ("rad/s", "body yaw rate (positive counter-clockwise from above)"),
+    "lat_acc": ("m/s2", "CG lateral acceleration dV/dt + U yaw_rate"),
+    "lat_vel": ("m/s", "CG lateral velocity V"),
+    "yaw_acc": ("rad/s2", "yaw acceleration"),
+    "heave": ("m", "heave displacement from static equilibrium"),
+    "heave_vel": ("m/s", "heave velocity W"),
+    "heave_acc": ("m/s2", "heave acceleration dW/dt"),
+    "yaw": ("rad", "yaw angle"),
+    "x": ("m", "path, earth X"),
+    "y": ("m", "path, earth Y"),
+    "seat_vx": ("m/s", "seat longitudinal velocity, vehicle axes"),
+    "seat_ax": ("m/s2", "seat longitudinal inertial acceleration, vehicle axes"),
+    **{f"fz_{c}": ("N", f"normal load, {c} tyre") for c in ("fl", "fr", "rl", "rr")},
+    **{f"fy_{c}": ("N", f"lateral force, {c} tyre, wheel axes") for c in ("fl", "fr", "rl", "rr")},
+    "alpha_f": ("rad", "front slip angle at the axle centre"),
+    "alpha_r": ("rad", "rear slip angle at the axle centre"),
+}
+
+
+class Vehicle(CoreSlave):
+    """Four-wheel vehicle with Dugoff tyres at constant speed (mid-size sedan)."""
+
+    author = "mscosim"
+    description = (
+        "Four-wheel vehicle model with Dugoff tyres (lateral, yaw, roll, heave) at constant "
+        "speed, CarSim D-class sedan; seat port by rigid-body transfer from the CG"
+    )
+
+    PARAMETERS = tuple(
+        Var(f.name, *_PARAMS[f.name], getattr(_DEFAULTS, f.name))
+        for f in dataclasses.fields(VehicleParams)
+    )
+    INPUTS = (
+        Var("steer", "rad", "front road-wheel steering angle (positive left)"),
+        Var("ext_force_y", "N", "lateral force the passenger puts on the seat, vehicle axes"),
+        Var("ext_force_z", "N", "vertical force the passenger puts on the seat, vehicle axes"),
+        Var("ext_moment_x", "N.m", "roll moment the passenger puts on the seat"),
+    )
+    OUTPUTS = tuple(Var(name, *_OUTPUTS[name]) for name in OUTPUT_NAMES)
+
+    def make_params(self, values: dict[str, float]) -> VehicleParams:
+        return VehicleParams(**values).validate()
+
+    def make_model(self, params: VehicleParams) -> VehicleModel:
+        return VehicleModel(params)
