@@ -7,9 +7,12 @@ then rewrites the archive: units with ``UnitDefinitions``, explicit ``initial`` 
 no time stamp, entries sorted with fixed dates. The same sources therefore give the same bytes,
 and :func:`is_stale` can tell an FMU built from other sources by its GUID alone.
 
-Each FMU bundles its core package plus the shared adapter :mod:`fmi_slave` renamed to
-``_fmi_slave_<package>``, so no two FMUs share a bundled module name except ``pythonfmu``
-itself (pythonfmu upstream issue #228).
+Python caches modules by name for the whole process, so an FMU whose bundled modules share
+names with another FMU's, or with the host's installed packages, would silently run the other
+code (pythonfmu upstream issue #228). The build therefore renames everything it bundles with a
+tag derived from the sources: the slave script ``<stem>_<tag>``, each core package
+``<package>_<tag>`` and the shared adapter ``_fmi_slave_<tag>``, rewriting the imports to
+match. Only ``pythonfmu`` itself keeps its name (its own loader needs it).
 """
 
 from __future__ import annotations
@@ -17,7 +20,6 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import importlib
-import importlib.util
 import io
 import os
 import re
@@ -47,6 +49,12 @@ class FmuSpec:
     slave: str
     step_size: float
     stop_time: float
+    extra_packages: tuple[str, ...] = ()
+    """Other project packages the core imports (bundled and renamed the same way)."""
+
+    @property
+    def packages(self) -> tuple[str, ...]:
+        return (self.package, *self.extra_packages, "fmi_slave")
 
     @property
     def filename(self) -> str:
@@ -74,33 +82,26 @@ def default_fmu_dir() -> Path:
     return Path(env) if env else Path.cwd() / "fmus"
 
 
+_PROJECT = Path(__file__).resolve().parent.parent
+
+
 def _package_dir(name: str) -> Path:
-    spec = importlib.util.find_spec(name)
-    if spec is None or not spec.submodule_search_locations:
-        raise RuntimeError(f"package {name} is not importable; reinstall mscosim (pip install .)")
-    return Path(next(iter(spec.submodule_search_locations))).resolve()
+    # Beside this package in a checkout and in site-packages alike. Not importlib: an FMU
+    # loaded in this process may have put its own copy of a package in sys.modules.
+    path = _PROJECT / name
+    if not (path / "__init__.py").is_file():
+        raise RuntimeError(f"package {name} not found at {path}; reinstall mscosim")
+    return path
 
 
-def _source_files(spec: FmuSpec) -> list[tuple[str, Path]]:
-    """(name in the staged tree, source path) of everything the FMU bundles, sorted."""
-    pkg = _package_dir(spec.package)
-    adapter = _package_dir("fmi_slave")
-    files = [(spec.slave, pkg / spec.slave)]
-    for path in sorted(pkg.iterdir()):
-        if path.suffix in (".py", ".toml") and path.name != spec.slave and path.is_file():
-            files.append((f"{spec.package}/{path.name}", path))
-    for path in sorted(adapter.glob("*.py")):
-        files.append((f"{_adapter_name(spec)}/{path.name}", path))
+def _source_files(spec: FmuSpec) -> list[tuple[str, str, Path]]:
+    """(package, file name, source path) of everything the FMU bundles, sorted."""
+    files = [("", spec.slave, _package_dir(spec.package) / spec.slave)]
+    for package in spec.packages:
+        for path in sorted(_package_dir(package).iterdir()):
+            if path.suffix in (".py", ".toml") and path.name != spec.slave and path.is_file():
+                files.append((package, path.name, path))
     return files
-
-
-def _adapter_name(spec: FmuSpec) -> str:
-    return f"_fmi_slave_{spec.package}"
-
-
-def _staged_text(spec: FmuSpec, path: Path) -> bytes:
-    text = path.read_text(encoding="utf-8")
-    return re.sub(r"\bfmi_slave\b", _adapter_name(spec), text).encode("utf-8")
 
 
 def source_digest(spec: FmuSpec) -> str:
@@ -109,9 +110,32 @@ def source_digest(spec: FmuSpec) -> str:
     h.update(f"pythonfmu {pythonfmu.__version__}\n".encode())
     h.update(Path(__file__).read_bytes())
     h.update(Path(__file__).with_name("units.py").read_bytes())
-    for name, path in _source_files(spec):
-        h.update(name.encode() + b"\0" + _staged_text(spec, path) + b"\0")
+    for package, name, path in _source_files(spec):
+        h.update(f"{package}/{name}".encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
+
+
+def _staged_names(spec: FmuSpec) -> dict[str, str]:
+    """Bundled name of each package and of the slave module."""
+    tag = source_digest(spec)[:10]
+    names = {p: f"{p}_{tag}" for p in spec.packages}
+    names["fmi_slave"] = f"_fmi_slave_{tag}"
+    names[""] = f"{Path(spec.slave).stem}_{tag}"
+    return names
+
+
+def _stage(spec: FmuSpec, stage: Path) -> Path:
+    """Write the renamed sources into ``stage``; returns the staged slave script."""
+    names = _staged_names(spec)
+    pattern = re.compile(r"\b(" + "|".join(re.escape(p) for p in spec.packages) + r")\b")
+    for package, name, path in _source_files(spec):
+        text = path.read_text(encoding="utf-8")
+        if path.suffix == ".py":
+            text = pattern.sub(lambda m: names[m.group(1)], text)
+        dest = stage / (f"{names[package]}/{name}" if package else f"{names['']}.py")
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        dest.write_text(text, encoding="utf-8")
+    return stage / f"{names['']}.py"
 
 
 def expected_guid(spec: FmuSpec) -> str:
@@ -222,18 +246,12 @@ def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
     target = out_dir / spec.filename
     with tempfile.TemporaryDirectory(prefix="mscosim_build_") as tmp:
         stage = Path(tmp) / "stage"
-        for name, path in _source_files(spec):
-            dest = stage / name
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            dest.write_bytes(_staged_text(spec, path))
+        script = _stage(spec, stage)
         raw = Path(tmp) / spec.filename
+        packages = sorted(p for p in stage.iterdir() if p.is_dir())
         with _preserved_import_state(stage), contextlib.redirect_stdout(io.StringIO()):
-            pythonfmu.FmuBuilder.build_FMU(
-                stage / spec.slave, dest=raw,
-                project_files=[stage / spec.package, stage / _adapter_name(spec)],
-            )
-            module = importlib.import_module(Path(spec.slave).stem)
-            slave_cls = getattr(module, spec.identifier)
+            pythonfmu.FmuBuilder.build_FMU(script, dest=raw, project_files=packages)
+            slave_cls = getattr(importlib.import_module(script.stem), spec.identifier)
         _rewrite_archive(raw, target, slave_cls, spec)
     return target
 

@@ -134,12 +134,15 @@ def run_scenario(
     progress: bool = False,
     build: bool = True,
     timing: bool = False,
+    record_inputs: bool = False,
 ) -> Result:
     """Co-simulate one scenario through the three FMUs and return its result.
 
     Pure in the sense sweeps need: scenario in, result out, picklable; the FMUs are built
     into ``fmu_dir`` first when missing or stale (``build=False`` skips that check).
-    With ``timing`` the summary adds the wall time spent inside each FMU.
+    With ``timing`` the summary adds the wall time spent inside each FMU; with
+    ``record_inputs`` the passenger's inputs are read back and recorded as ``passenger.in.*``
+    columns (to show what the master fed it).
     """
     from . import fmu_build
 
@@ -163,14 +166,14 @@ def run_scenario(
     try:
         for role, path in paths.items():
             fmus[role] = FmuInstance(path, role)
-        return _cosimulate(scenario, fmus, method, progress, wall0, timing)
+        return _cosimulate(scenario, fmus, method, progress, wall0, timing, record_inputs)
     finally:
         for fmu in fmus.values():
             fmu.close()
 
 
 def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
-                progress: bool, wall0: float, timing: bool) -> Result:
+                progress: bool, wall0: float, timing: bool, record_inputs: bool) -> Result:
     veh, pas, svc = fmus["vehicle"], fmus["passenger"], fmus["svc"]
     veh.set_parameters(scenario.vehicle)
     pas.set_parameters(scenario.passenger)
@@ -211,9 +214,13 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     rest_reaction = [yp[i] for i in pv_src]
 
     columns = ["time", "steer"] + _column_names(out_names)
+    extra: list[float] = []
+    if record_inputs:
+        columns += [f"passenger.in.{d}" for _, d in conn.VEHICLE_TO_PASSENGER]
+        extra = p_get(p_in)
     n_rows = n_steps // every + 1
     record = np.full((n_rows, len(columns)), np.nan)
-    record[0] = [0.0, steer[0], *yv, *yp, *ys]
+    record[0] = [0.0, steer[0], *yv, *yp, *ys, *extra]
     row = 1
     spent = [0.0, 0.0, 0.0]
     clock = time.perf_counter
@@ -262,7 +269,9 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
                 spent[1] += c2 - c1
                 spent[2] += c3 - c2
             if (k + 1) % every == 0:
-                record[row] = [(k + 1) * h, steer[k + 1], *yv, *yp, *ys]
+                if record_inputs:
+                    extra = p_get(p_in)
+                record[row] = [(k + 1) * h, steer[k + 1], *yv, *yp, *ys, *extra]
                 row += 1
                 if row % 64 == 0:
                     bar.update((k + 1) * h)
