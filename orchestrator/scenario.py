@@ -51,7 +51,7 @@ STEERING_KINDS = ("sine", "step", "ramp", "table", "lat_acc_sine")
 COUPLINGS = ("one-way", "two-way")
 
 #: Communication step used when a scenario gives none (s); see docs/convergence.md.
-DEFAULT_STEP = 0.02
+DEFAULT_STEP = 0.05
 
 
 @dataclass(frozen=True)

@@ -56,7 +56,7 @@ def test_the_chain_carries_the_signal(short_ride):
 
 
 def test_gauss_seidel_feeds_the_new_values_and_jacobi_lags_one_step(fmu_dir):
-    s = load(CASE22).replace(duration=2.0, output_interval=0.02)
+    s = load(CASE22).replace(duration=2.0, step=0.02, output_interval=0.02)
     gs = run_scenario(s, fmu_dir, record_inputs=True).df
     jac = run_scenario(s, fmu_dir, record_inputs=True, method=JACOBI).df
     for name in ("seat_ay", "roll", "yaw_rate"):
