@@ -73,7 +73,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if changes:
         scenario = scenario.replace(**changes)
     out = Path(args.out) if args.out else Path("out") / scenario.name
-    result = run_scenario(scenario, _fmu_dir(args), progress=True)
+    if args.reference:
+        from .reference import run_reference
+
+        result = run_reference(scenario)
+    else:
+        result = run_scenario(scenario, _fmu_dir(args), progress=True)
     paths = write_result(result, out, fmt=args.format)
     print_summary(result)
     print(f"wrote {', '.join(str(p) for p in paths)}")
@@ -84,6 +89,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from . import reproduce
 
     out = Path(args.out) if args.out else Path("out") / args.what
+    if args.what == "bond":
+        from .convergence import bond
+        from .scenario import load
+
+        s = load(reproduce.scenario_path("CASE2-2"))
+        s = s.replace(duration=args.duration or 60.0, **({"step": args.step} if args.step
+                                                         else {}))
+        figures = bond(s, _fmu_dir(args), out)
+        print(f"one-way against two-way coupling, {s.name}, {s.duration:g} s:")
+        print(f"  lateral velocity RMS difference {figures['lat_vel_rms_diff_pct']:.3f} %")
+        print(f"  roll rate RMS difference        {figures['roll_rate_rms_diff_pct']:.3f} %")
+        print(f"  wall time two-way / one-way     {figures['wall_time_ratio']:.2f}")
+        print(f"wrote {out / 'bond.json'}, {out / 'bond.png'}")
+        return 0
     if args.what == "table1":
         table = reproduce.table1(out, _fmu_dir(args), args.duration, args.step, args.workers)
         print(reproduce._markdown(table))
@@ -98,6 +117,19 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
           f"(Zamzuri et al. 2018: about {s['paper_head_roll_amplitude_deg']:.0f} deg)")
     print(f"wrote {out}")
     return 0 if result.complete else 3
+
+
+def _cmd_convergence(args: argparse.Namespace) -> int:
+    from .convergence import STEPS, convergence, markdown
+    from .scenario import load
+
+    scenario = load(args.scenario).replace(duration=args.duration)
+    out = Path(args.out) if args.out else Path("out") / f"convergence_{scenario.name}"
+    steps = tuple(args.steps) if args.steps else STEPS
+    table = convergence(scenario, _fmu_dir(args), steps, out)
+    print(markdown(table))
+    print(f"wrote {out}")
+    return 0
 
 
 def _cmd_check_fmu(args: argparse.Namespace) -> int:
@@ -133,19 +165,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="override the ride length (s)")
     p.add_argument("--step", type=float, help="override the communication step (s)")
     p.add_argument("--passenger", help="passenger FMU to use instead of the scenario's")
+    p.add_argument("--reference", action="store_true",
+                   help="solve the monolithic reference ODE (scipy) instead of the FMUs")
     p.add_argument("--format", choices=("csv", "parquet"), default="csv",
                    help="time-series file format (parquet needs pyarrow)")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("reproduce", help="reproduce the seed paper's results")
-    p.add_argument("what", choices=("table1", "zamzuri"))
+    p.add_argument("what", choices=("table1", "zamzuri", "bond"))
     p.add_argument("--out", help="output folder (default out/<what>)")
     p.add_argument("--duration", type=float, help="shorten the rides (s)")
     p.add_argument("--step", type=float, help="override the communication step (s)")
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("convergence", help="co-simulation error against the monolithic "
+                       "reference over communication steps")
+    p.add_argument("scenario")
+    p.add_argument("--duration", type=float, default=60.0, help="ride length (s, default 60)")
+    p.add_argument("--steps", type=float, nargs="+", help="steps to try (s)")
+    p.add_argument("--out", help="output folder (default out/convergence_<name>)")
+    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.set_defaults(func=_cmd_convergence)
 
     p = sub.add_parser("check-fmu", help="check an FMU against the port contract of a role")
     p.add_argument("fmu")
