@@ -27,7 +27,7 @@ def main() -> None:
     if args.step:
         scenario = scenario.replace(step=args.step,
                                     output_interval=max(args.step, scenario.output_interval))
-    runs = [run_scenario(scenario, fmu_dir, timing=True, build=False).summary
+    runs = [run_scenario(scenario, fmu_dir, build=False).summary
             for _ in range(args.repeat)]
     wall = statistics.median(r["wall_time_s"] for r in runs)
     steps = round(args.duration / scenario.step)

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import shutil
-from collections.abc import Iterable, Mapping, Sequence
+import signal
+import threading
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +45,24 @@ def load_model_description(path: Path) -> ModelDescription:
             "Export it for co-simulation."
         )
     return md
+
+
+@contextlib.contextmanager
+def deferred_interrupt() -> Iterator[list[int]]:
+    """Turn Ctrl-C into a flag (a non-empty list) for the duration of an FMU loop.
+
+    A KeyboardInterrupt raised while Python runs inside an FMU call becomes fmi2Fatal in
+    pythonfmu and can corrupt its state; the loop checks the flag between calls instead.
+    """
+    flag: list[int] = []
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: flag.append(1))
+    try:
+        yield flag
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 _STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")

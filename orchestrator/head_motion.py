@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import SimulationError, UserError
-from .fmu_instance import FmuInstance
+from .fmu_instance import FmuInstance, deferred_interrupt
 
 SVC_INPUTS = ("f_x", "f_y", "f_z", "omega_x", "omega_y", "omega_z")
 _SI = {
@@ -117,16 +117,20 @@ def drive_fmu(
         times = time.tolist()
         k = 1
         try:
-            for k in range(1, len(times)):
-                set_real(vin, rows[k])
-                do_step(times[k - 1], times[k] - times[k - 1])
-                result[k] = get_real(vout)
-        except Exception as exc:  # noqa: BLE001 - FMPy raises FMICallException or OSError
+            with deferred_interrupt() as interrupted:
+                for k in range(1, len(times)):
+                    if interrupted:
+                        raise KeyboardInterrupt
+                    set_real(vin, rows[k])
+                    do_step(times[k - 1], times[k] - times[k - 1])
+                    result[k] = get_real(vout)
+        except (Exception, KeyboardInterrupt) as exc:  # noqa: BLE001 - FMPy raises several
             partial = pd.DataFrame(result[:k], columns=list(outputs))
             partial.insert(0, "time", time[:k])
+            reason = ("interrupted by the user" if isinstance(exc, KeyboardInterrupt)
+                      else f"{exc}. {fmu.last_message()}")
             raise SimulationError(
-                f"{Path(fmu_path).name} failed at t={times[k - 1]:.6g} s: {exc}. "
-                f"{fmu.last_message()}", partial,
+                f"{Path(fmu_path).name} stopped at t={times[k - 1]:.6g} s: {reason}", partial,
             ) from None
     df = pd.DataFrame(result, columns=list(outputs))
     df.insert(0, "time", time)

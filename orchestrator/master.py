@@ -25,7 +25,7 @@ import pandas as pd
 
 from . import connections as conn
 from .errors import UserError
-from .fmu_instance import FmuInstance
+from .fmu_instance import FmuInstance, deferred_interrupt
 from .scenario import Scenario, coerce
 
 GAUSS_SEIDEL = "gauss-seidel"
@@ -133,14 +133,13 @@ def run_scenario(
     method: str = GAUSS_SEIDEL,
     progress: bool = False,
     build: bool = True,
-    timing: bool = False,
     record_inputs: bool = False,
 ) -> Result:
     """Co-simulate one scenario through the three FMUs and return its result.
 
     Pure in the sense sweeps need: scenario in, result out, picklable; the FMUs are built
     into ``fmu_dir`` first when missing or stale (``build=False`` skips that check).
-    With ``timing`` the summary adds the wall time spent inside each FMU; with
+    The summary includes the wall time spent in each FMU (``time_in_<role>_s``); with
     ``record_inputs`` the passenger's inputs are read back and recorded as ``passenger.in.*``
     columns (to show what the master fed it).
     """
@@ -166,14 +165,14 @@ def run_scenario(
     try:
         for role, path in paths.items():
             fmus[role] = FmuInstance(path, role)
-        return _cosimulate(scenario, fmus, method, progress, wall0, timing, record_inputs)
+        return _cosimulate(scenario, fmus, method, progress, wall0, record_inputs)
     finally:
         for fmu in fmus.values():
             fmu.close()
 
 
 def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
-                progress: bool, wall0: float, timing: bool, record_inputs: bool) -> Result:
+                progress: bool, wall0: float, record_inputs: bool) -> Result:
     veh, pas, svc = fmus["vehicle"], fmus["passenger"], fmus["svc"]
     veh.set_parameters(scenario.vehicle)
     pas.set_parameters(scenario.passenger)
@@ -211,7 +210,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     ys = s_get(s_out)
     # The sedan's mass already carries its occupants; only the passenger's dynamic reaction
     # is fed back, so the car starts at its own static equilibrium.
-    rest_reaction = [yp[i] for i in pv_src]
+    rest = [yp[i] for i in pv_src]
 
     columns = ["time", "steer"] + _column_names(out_names)
     extra: list[float] = []
@@ -224,74 +223,63 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     row = 1
     spent = [0.0, 0.0, 0.0]
     clock = time.perf_counter
+    jacobi = method == JACOBI
     bar = _Progress(scenario.duration, progress and n_steps > 50_000)
     complete, message, k = True, "", 0
-    try:
-        for k in range(n_steps):
-            t = k * h
-            if timing:
-                c0 = clock()
-            if method == GAUSS_SEIDEL:
+    with deferred_interrupt() as interrupted:
+        try:
+            for k in range(n_steps):
+                if interrupted:
+                    raise KeyboardInterrupt
+                t = k * h
                 if two_way:
-                    v_set(v_in, [steer[k + 1], *(yp[i] - r for i, r in
-                                                  zip(pv_src, rest_reaction))])
+                    v_set(v_in, [steer[k + 1], *[yp[i] - r for i, r in zip(pv_src, rest)]])
                 else:
                     v_set(v_in, [steer[k + 1]])
+                if jacobi:  # every FMU fed the outputs of the previous step
+                    p_set(p_in, [yv[i] for i in vp_src])
+                    s_set(s_in, [yp[i] for i in ps_src])
+                c0 = clock()
                 v_step(t, h)
                 yv = v_get(v_out)
-                if timing:
-                    c1 = clock()
-                p_set(p_in, [yv[i] for i in vp_src])
+                c1 = clock()
+                if not jacobi:  # Gauss-Seidel: fed the upstream outputs at the new time
+                    p_set(p_in, [yv[i] for i in vp_src])
                 p_step(t, h)
                 yp = p_get(p_out)
-                if timing:
-                    c2 = clock()
-                s_set(s_in, [yp[i] for i in ps_src])
+                c2 = clock()
+                if not jacobi:
+                    s_set(s_in, [yp[i] for i in ps_src])
                 s_step(t, h)
                 ys = s_get(s_out)
-            else:
-                if two_way:
-                    v_set(v_in, [steer[k + 1], *(yp[i] - r for i, r in
-                                                  zip(pv_src, rest_reaction))])
-                else:
-                    v_set(v_in, [steer[k + 1]])
-                p_set(p_in, [yv[i] for i in vp_src])
-                s_set(s_in, [yp[i] for i in ps_src])
-                v_step(t, h)
-                p_step(t, h)
-                s_step(t, h)
-                yv, yp, ys = v_get(v_out), p_get(p_out), s_get(s_out)
-                if timing:
-                    c1 = c2 = clock()
-            if timing:
-                c3 = clock()
                 spent[0] += c1 - c0
                 spent[1] += c2 - c1
-                spent[2] += c3 - c2
-            if (k + 1) % every == 0:
-                if record_inputs:
-                    extra = p_get(p_in)
-                record[row] = [(k + 1) * h, steer[k + 1], *yv, *yp, *ys, *extra]
-                row += 1
-                if row % 64 == 0:
-                    bar.update((k + 1) * h)
-    except KeyboardInterrupt:
-        complete = False
-        message = f"interrupted by the user at t = {k * h:.6g} s; results up to then are kept"
-    except Exception as exc:  # noqa: BLE001 - FMPy raises FMICallException/OSError
-        complete = False
-        who = [f"{role}: {f.last_message()}" for role, f in fmus.items() if f.messages]
-        message = (f"co-simulation stopped at t = {k * h:.6g} s: {exc}. "
-                   f"{' '.join(who) or 'No FMU logged a reason.'} Results up to then are kept.")
-    finally:
-        bar.close()
+                spent[2] += clock() - c2
+                if (k + 1) % every == 0:
+                    if record_inputs:
+                        extra = p_get(p_in)
+                    record[row] = [(k + 1) * h, steer[k + 1], *yv, *yp, *ys, *extra]
+                    row += 1
+                    if row % 64 == 0:
+                        bar.update((k + 1) * h)
+        except KeyboardInterrupt:
+            complete = False
+            message = (f"interrupted by the user at t = {k * h:.6g} s; results up to then "
+                       "are kept")
+        except Exception as exc:  # noqa: BLE001 - FMPy raises FMICallException/OSError
+            complete = False
+            who = [f"{role}: {f.last_message()}" for role, f in fmus.items() if f.messages]
+            message = (f"co-simulation stopped at t = {k * h:.6g} s: {exc}. "
+                       f"{' '.join(who) or 'No FMU logged a reason.'} Results up to then are "
+                       "kept.")
+        finally:
+            bar.close()
     df = pd.DataFrame(record[:row], columns=columns)
     summary = summarize(df, scenario)
     summary["wall_time_s"] = time.perf_counter() - wall0
     summary["complete"] = complete
-    if timing:
-        for role, s in zip(("vehicle", "passenger", "svc"), spent):
-            summary[f"time_in_{role}_s"] = s
+    for role, seconds in zip(("vehicle", "passenger", "svc"), spent):
+        summary[f"time_in_{role}_s"] = seconds
     return Result(scenario, df, summary, complete, message)
 
 
