@@ -51,6 +51,8 @@ class FmuSpec:
     stop_time: float
     extra_packages: tuple[str, ...] = ()
     """Other project packages the core imports (bundled and renamed the same way)."""
+    source_dir: str = ""
+    """Folder of ``package`` when it is not one of the project's (a user's own FMU)."""
 
     @property
     def packages(self) -> tuple[str, ...]:
@@ -65,6 +67,9 @@ FMUS: tuple[FmuSpec, ...] = (
     FmuSpec("Vehicle", "vehicle_fmu", "vehicle_slave.py", 0.01, 20.0),
     FmuSpec("Passenger12DOF", "passenger_fmu", "passenger12dof_slave.py", 0.01, 20.0),
     FmuSpec("SVC", "svc_fmu", "svc_slave.py", 0.01, 600.0),
+    FmuSpec("PassengerRigid", "passenger_rigid", "passenger_rigid_slave.py", 0.01, 20.0),
+    FmuSpec("PassengerHeadRoll", "passenger_headroll", "passenger_headroll_slave.py", 0.01, 20.0),
+    FmuSpec("PassengerDriver", "passenger_driver", "passenger_driver_slave.py", 0.01, 20.0),
 )
 
 
@@ -96,9 +101,15 @@ def _package_dir(name: str) -> Path:
 
 def _source_files(spec: FmuSpec) -> list[tuple[str, str, Path]]:
     """(package, file name, source path) of everything the FMU bundles, sorted."""
-    files = [("", spec.slave, _package_dir(spec.package) / spec.slave)]
+
+    def folder(package: str) -> Path:
+        if package == spec.package and spec.source_dir:
+            return Path(spec.source_dir)
+        return _package_dir(package)
+
+    files = [("", spec.slave, folder(spec.package) / spec.slave)]
     for package in spec.packages:
-        for path in sorted(_package_dir(package).iterdir()):
+        for path in sorted(folder(package).iterdir()):
             if path.suffix in (".py", ".toml") and path.name != spec.slave and path.is_file():
                 files.append((package, path.name, path))
     return files

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import itertools
 import shutil
 import signal
 import threading
@@ -68,20 +69,25 @@ def deferred_interrupt() -> Iterator[list[int]]:
 _STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 
 
-def _callbacks(messages: list[str]) -> fmi2CallbackFunctions:
-    """FMI callbacks whose logger appends "[STATUS] message" lines to ``messages``."""
+# FMPy's native logger proxy (needed for the variadic message format) keeps one Python
+# logger for the whole process, so one logger routes every message by instance name.
+_SINKS: dict[str, list[str]] = {}
+_INSTANCES = itertools.count(1)
 
-    def logger(env: object, instance: bytes, status: int, category: bytes, msg: bytes) -> None:
+
+def _route(env: object, instance: bytes, status: int, category: bytes, msg: bytes) -> None:
+    if status > 0:
         label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
-        if status > 0:
-            messages.append(f"[{label}] {msg.decode('utf-8', 'replace')}")
+        sink = _SINKS.get(instance.decode("utf-8", "replace"))
+        if sink is not None:
+            sink.append(f"[{label}] {msg.decode('utf-8', 'replace')}")
 
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
-    addLoggerProxy(ctypes.byref(cb))
-    return cb
+
+_CALLBACKS = fmi2CallbackFunctions()
+_CALLBACKS.logger = fmi2CallbackLoggerTYPE(_route)
+_CALLBACKS.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
+_CALLBACKS.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
+addLoggerProxy(ctypes.byref(_CALLBACKS))
 
 
 class FmuInstance:
@@ -90,11 +96,12 @@ class FmuInstance:
     def __init__(self, path: Path, instance_name: str) -> None:
         self.path = Path(path)
         self.md = load_model_description(self.path)
-        self.name = instance_name
+        # Unique in the process, so the shared logger can route this instance's messages.
+        self.name = f"{instance_name}#{next(_INSTANCES)}"
         self.variables = {v.name: v for v in self.md.modelVariables}
         #: Warning and error messages the FMU logged, oldest first.
         self.messages: list[str] = []
-        self._callbacks = _callbacks(self.messages)
+        _SINKS[self.name] = self.messages
         self._unzip = extract(str(self.path))
         self._fmu: FMU2Slave | None = None
         self._initialized = False
@@ -102,9 +109,9 @@ class FmuInstance:
             self._fmu = FMU2Slave(
                 guid=self.md.guid, unzipDirectory=self._unzip,
                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                instanceName=instance_name,
+                instanceName=self.name,
             )
-            self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+            self._fmu.instantiate(loggingOn=True, callbacks=_CALLBACKS)
         except Exception as exc:
             self.close()
             raise UserError(
@@ -188,6 +195,7 @@ class FmuInstance:
         if self._unzip:
             shutil.rmtree(self._unzip, ignore_errors=True)
             self._unzip = None
+        _SINKS.pop(self.name, None)
 
     def __enter__(self) -> FmuInstance:
         return self

@@ -166,7 +166,7 @@ OUTPUT_NAMES: tuple[str, ...] = (
     "alpha_r",  # rad  rear slip angle at the axle centre, -atan2(V_r, U)
 )
 
-DEFAULT_MAX_SUBSTEP = 0.01
+DEFAULT_MAX_SUBSTEP = 0.025
 """s. Longest RK4 substep of :func:`step` unless the caller gives one; see also
 :meth:`VehicleModel.max_substep`, which shortens it at low speed where the tyre modes are fast."""
 

@@ -1,0 +1,184 @@
+r"""Physics core of the rigid passenger: the head moves with the seat (no body dynamics).
+
+Knows nothing about FMI (see docs/architecture.md for the contract). The baseline that shows
+what the 12-DOF passenger's body adds.
+
+Model
+-----
+The passenger is one rigid body fixed to the vehicle body at the seat point: mass ``mass``,
+centre of mass at ``cg_height`` above the seat point, roll inertia ``roll_inertia`` about its
+centre of mass; the head (the vestibular organs) sits at ``head_height`` above the seat point.
+Axes are the vehicle body axes (ISO 8855: x forward, y left, z up, roll positive right side
+down); the head axes coincide with them.
+
+The seat's specific force in body axes (gravity tilts with the body roll phi) is
+
+    f_seat = (-yaw_rate seat_vy, seat_ay + g sin(phi), seat_az + g cos(phi)),
+
+the x-component being the longitudinal inertial acceleration omega x v of a car at constant
+speed (as in the 12-DOF passenger). A point at height z above the seat point adds the
+tangential acceleration of the roll acceleration, alpha x r = (0, -roll_acc z, 0). The
+centripetal term (0, 0, -roll_rate^2 z), about 0.01 m/s^2 here, is dropped, as in the 12-DOF
+passenger, so the two models differ only by the body dynamics. Hence
+
+    head_f = (-yaw_rate seat_vy, f_y - roll_acc head_height, f_z),
+    head_w = (roll_rate, 0, yaw_rate),  head_roll = phi,  head_roll_rel = 0,  head_y_rel = 0.
+
+Seat reactions (what the passenger exerts on the seat, body axes, moment about the seat
+point): with the specific force at the centre of mass f_cg = (., f_y - roll_acc z_cg, f_z),
+
+    seat_force_y = -m f_cg_y,   seat_force_z = -m f_z   (-m g at rest),
+    seat_moment_x = m z_cg f_cg_y - I_cg roll_acc.
+
+The model has no state: ``step`` returns the empty state, any step size is exact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+INPUT_NAMES: tuple[str, ...] = (
+    "seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc", "yaw_rate",
+)
+"""Seat port of interfaces.md (all declared; seat_vz is not used)."""
+
+OUTPUT_NAMES: tuple[str, ...] = (
+    "head_fx", "head_fy", "head_fz", "head_wx", "head_wy", "head_wz",
+    "head_roll", "head_roll_rel", "head_y_rel",
+    "seat_force_y", "seat_force_z", "seat_moment_x",
+)
+"""Head port and seat reactions of interfaces.md."""
+
+OUTPUT_UNITS: dict[str, str] = {
+    "head_fx": "m/s2", "head_fy": "m/s2", "head_fz": "m/s2",
+    "head_wx": "rad/s", "head_wy": "rad/s", "head_wz": "rad/s",
+    "head_roll": "rad", "head_roll_rel": "rad", "head_y_rel": "m",
+    "seat_force_y": "N", "seat_force_z": "N", "seat_moment_x": "N.m",
+}
+
+STATE_NAMES: tuple[str, ...] = ()
+"""No state: the passenger is rigid."""
+
+U_VY, U_VZ, U_AY, U_AZ, U_ROLL, U_ROLL_RATE, U_ROLL_ACC, U_YAW_RATE = range(8)
+
+
+def _p(default: float, unit: str, doc: str) -> Any:
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
+@dataclass(frozen=True)
+class RigidParams:
+    """Parameters of the rigid passenger (SI units).
+
+    Defaults: the 12-DOF passenger's default occupant (75 kg, the four seated modules)
+    lumped into one rigid body, computed by ``passenger_rigid.defaults_from_12dof`` and
+    checked by tests/test_passengers_alt.py.
+    """
+
+    mass: float = _p(55.83, "kg", "mass the seat carries (12-DOF default supported mass)")
+    cg_height: float = _p(0.3817468296614724, "m",
+                          "centre-of-mass height above the seat point (12-DOF default)")
+    roll_inertia: float = _p(3.8942044364128052, "kg.m2",
+                             "roll moment of inertia about the centre of mass (12-DOF default)")
+    head_height: float = _p(0.80475, "m",
+                            "head (vestibular) height above the seat point (12-DOF head centre)")
+    gravity: float = _p(9.81, "m/s2", "magnitude of gravity")
+
+    def validate(self) -> RigidParams:
+        """Return self; raise ValueError naming the first unphysical field."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise ValueError(f"{f.name}={value!r} must be a finite number "
+                                 f"({f.metadata['unit']})")
+        for name in ("mass", "gravity"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be > 0 "
+                                 f"({self.unit(name)})")
+        for name in ("cg_height", "roll_inertia", "head_height"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0 "
+                                 f"({self.unit(name)})")
+        return self
+
+    def unit(self, name: str) -> str:
+        return next(f.metadata["unit"] for f in fields(self) if f.name == name)
+
+
+def seat_specific_force(u: ArrayLike, g: float) -> tuple[float, float, float]:
+    """Specific force at the seat point, body axes: (-yaw_rate seat_vy, a_y + g sin phi,
+    a_z + g cos phi)."""
+    phi = float(u[U_ROLL])
+    return (-float(u[U_YAW_RATE]) * float(u[U_VY]), float(u[U_AY]) + g * math.sin(phi),
+            float(u[U_AZ]) + g * math.cos(phi))
+
+
+class RigidModel:
+    """The rigid passenger for one validated parameter set."""
+
+    def __init__(self, p: RigidParams) -> None:
+        self.params = p.validate()
+
+    def initial_state(self) -> Array:
+        return np.zeros(0)
+
+    def derivatives(self, x: ArrayLike, u: ArrayLike) -> Array:
+        return np.zeros(0)
+
+    def step(self, x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float) -> Array:
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f"passenger step size h={h!r} s must be finite and > 0")
+        return np.zeros(0)
+
+    def outputs(self, x: ArrayLike, u: ArrayLike) -> Array:
+        p = self.params
+        u = np.asarray(u, dtype=float)
+        fx, fy, fz = seat_specific_force(u, p.gravity)
+        alpha = float(u[U_ROLL_ACC])
+        f_cg_y = fy - alpha * p.cg_height
+        return np.array([
+            fx, fy - alpha * p.head_height, fz,
+            float(u[U_ROLL_RATE]), 0.0, float(u[U_YAW_RATE]),
+            float(u[U_ROLL]), 0.0, 0.0,
+            -p.mass * f_cg_y, -p.mass * fz,
+            p.mass * p.cg_height * f_cg_y - p.roll_inertia * alpha,
+        ])
+
+
+# -- module-level functions of the contract (docs/architecture.md) -----------------------
+def initial_state(p: RigidParams) -> Array:
+    return RigidModel(p).initial_state()
+
+
+def derivatives(x: ArrayLike, u: ArrayLike, p: RigidParams) -> Array:
+    return RigidModel(p).derivatives(x, u)
+
+
+def outputs(x: ArrayLike, u: ArrayLike, p: RigidParams) -> Array:
+    """Outputs in the order of OUTPUT_NAMES."""
+    return RigidModel(p).outputs(x, u)
+
+
+def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: RigidParams) -> Array:
+    return RigidModel(p).step(x, u0, u1, h)
+
+
+def defaults_from_12dof() -> dict[str, float]:
+    """The lumped rigid body of the 12-DOF default passenger (needs ``passenger_fmu``)."""
+    from passenger_fmu import default_params, model_for
+
+    q = default_params()
+    z = model_for(q).matrices.centres
+    m = np.array(q.module_masses)
+    total = float(m.sum())
+    zcg = float((m * z).sum() / total)
+    inertia = float((np.array(q.roll_inertias) + m * (z - zcg) ** 2).sum())
+    return {"mass": total, "cg_height": zcg, "roll_inertia": inertia,
+            "head_height": float(z[-1]), "gravity": float(q.gravity)}
