@@ -112,8 +112,9 @@ class _Progress:
         if enabled:
             from tqdm import tqdm
 
+            # disable=None: no bar when stderr is not a terminal (logs, CI).
             self._bar = tqdm(total=round(total_s), unit="s sim", delay=2.0, leave=False,
-                             dynamic_ncols=True)
+                             dynamic_ncols=True, disable=None)
         self._last = 0
 
     def update(self, t: float) -> None:
