@@ -204,6 +204,21 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
 
 
+def _register_export_ssp(sub: argparse._SubParsersAction) -> None:
+    from .ssp import register
+
+    register(sub)
+
+
+def _register_container(sub: argparse._SubParsersAction) -> None:
+    from .container import register
+
+    register(sub)
+
+
+_EXTRA_COMMANDS += [_register_export_ssp, _register_container]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
