@@ -156,19 +156,9 @@ def build_container(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
     """Write the container FMU of ``scenario`` to ``out``."""
     from fmpy.container_fmu.cli import create_container_fmu
 
-    from . import fmu_build
-    from .master import prepare_steering
-    from .ssp import component_fmus
+    from .ssp import export_inputs
 
-    if scenario.coupling != "one-way":
-        raise UserError(f"{scenario.source or scenario.name}: coupling = {scenario.coupling!r}; "
-                        "only the one-way wiring is exported (vehicle -> passenger -> SVC); "
-                        "set coupling = \"one-way\"")
-    scenario = prepare_steering(scenario)
-    fmu_dir = Path(fmu_dir) if fmu_dir is not None else fmu_build.default_fmu_dir()
-    if build:
-        fmu_build.ensure_fmus(fmu_dir)
-    fmus = component_fmus(scenario, fmu_dir)
+    scenario, fmus = export_inputs(scenario, fmu_dir, build)
     stems = [p.stem for p in fmus.values()]
     if len(set(stems)) != len(stems):
         raise UserError(f"two roles use FMUs of the same name ({', '.join(stems)}); the "
@@ -189,15 +179,13 @@ def _repack(src: Path, dst: Path) -> None:
     """Copy the archive sorted, with fixed dates, and without the stray ``Container.zip``
     that ``create_container_fmu`` (FMPy 0.3.32) zips into the FMU (it builds the archive
     inside the folder it archives)."""
+    from .fmu_build import write_archive
+
+    with zipfile.ZipFile(src) as zin:
+        entries = {i.filename: zin.read(i) for i in zin.infolist()
+                   if not i.is_dir() and i.filename != "Container.zip"}
     part = dst.with_name(dst.name + ".part")
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as zout:
-        for info in sorted(zin.infolist(), key=lambda i: i.filename):
-            if info.is_dir() or info.filename == "Container.zip":
-                continue
-            new = zipfile.ZipInfo(info.filename, date_time=(1980, 1, 1, 0, 0, 0))
-            new.compress_type = zipfile.ZIP_DEFLATED
-            new.external_attr = 0o644 << 16
-            zout.writestr(new, zin.read(info))
+    write_archive(part, entries)
     part.replace(dst)
 
 

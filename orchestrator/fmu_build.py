@@ -67,9 +67,12 @@ FMUS: tuple[FmuSpec, ...] = (
     FmuSpec("Vehicle", "vehicle_fmu", "vehicle_slave.py", 0.01, 20.0),
     FmuSpec("Passenger12DOF", "passenger_fmu", "passenger12dof_slave.py", 0.01, 20.0),
     FmuSpec("SVC", "svc_fmu", "svc_slave.py", 0.01, 600.0),
-    FmuSpec("PassengerRigid", "passenger_rigid", "passenger_rigid_slave.py", 0.01, 20.0),
-    FmuSpec("PassengerHeadRoll", "passenger_headroll", "passenger_headroll_slave.py", 0.01, 20.0),
-    FmuSpec("PassengerDriver", "passenger_driver", "passenger_driver_slave.py", 0.01, 20.0),
+    FmuSpec("PassengerRigid", "passenger_rigid", "passenger_rigid_slave.py", 0.01, 20.0,
+            extra_packages=("passenger_fmu",)),
+    FmuSpec("PassengerHeadRoll", "passenger_headroll", "passenger_headroll_slave.py", 0.01, 20.0,
+            extra_packages=("passenger_rigid", "passenger_fmu")),
+    FmuSpec("PassengerDriver", "passenger_driver", "passenger_driver_slave.py", 0.01, 20.0,
+            extra_packages=("passenger_rigid", "passenger_fmu")),
 )
 
 
@@ -274,13 +277,19 @@ def _rewrite_archive(raw: Path, target: Path, slave_cls: type, spec: FmuSpec) ->
         entries["modelDescription.xml"], slave_cls, spec
     )
     tmp_target = target.with_suffix(".fmu.part")
-    with zipfile.ZipFile(tmp_target, "w", zipfile.ZIP_DEFLATED) as dst:
+    write_archive(tmp_target, entries)
+    tmp_target.replace(target)
+
+
+def write_archive(path: Path, entries: dict[str, bytes]) -> Path:
+    """A zip of ``entries`` that depends on nothing else: sorted, fixed dates and modes."""
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
         for name in sorted(entries):
             info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
-            dst.writestr(info, entries[name])
-    tmp_target.replace(target)
+            zf.writestr(info, entries[name])
+    return path
 
 
 def build_all(

@@ -63,7 +63,6 @@ SYSTEM_OUTPUTS: tuple[tuple[str, str], ...] = (
     ("svc", "msi"), ("svc", "conflict"),
 )
 ROLES = ("vehicle", "passenger", "svc")
-_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
 def component_fmus(scenario: Scenario, fmu_dir: Path) -> dict[str, Path]:
@@ -210,9 +209,10 @@ def steer_csv(scenario: Scenario) -> bytes:
     return buf.getvalue().encode()
 
 
-def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
-               build: bool = True) -> Path:
-    """Write the SSP archive of ``scenario`` to ``out`` and check it with FMPy's reader."""
+def export_inputs(scenario: Scenario, fmu_dir: Path | None, build: bool
+                  ) -> tuple[Scenario, dict[str, Path]]:
+    """What an export of the one-way system needs: the scenario with its steering resolved
+    and the FMU of each role (built first when ``build``)."""
     from . import fmu_build
     from .master import prepare_steering
 
@@ -224,7 +224,15 @@ def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
     fmu_dir = Path(fmu_dir) if fmu_dir is not None else fmu_build.default_fmu_dir()
     if build:
         fmu_build.ensure_fmus(fmu_dir)
-    fmus = component_fmus(scenario, fmu_dir)
+    return scenario, component_fmus(scenario, fmu_dir)
+
+
+def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
+               build: bool = True) -> Path:
+    """Write the SSP archive of ``scenario`` to ``out`` and check it with FMPy's reader."""
+    from . import fmu_build
+
+    scenario, fmus = export_inputs(scenario, fmu_dir, build)
     names = [p.name for p in fmus.values()]
     if len(set(names)) != len(names):
         raise UserError(f"two roles use FMUs of the same file name ({', '.join(names)}); "
@@ -239,12 +247,7 @@ def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     part = out.with_name(out.name + ".part")
-    with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            zf.writestr(info, entries[name])
+    fmu_build.write_archive(part, entries)
     try:
         validate_ssp(part)
     except Exception:
