@@ -38,38 +38,29 @@ Seat reactions are the rigid passenger's (the head's own roll reaction is neglec
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
-from typing import Any
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import expm
+
+from passenger_fmu.core import foh_discretize
+from passenger_rigid.core import (
+    INPUT_NAMES,
+    OUTPUT_NAMES,
+    OUTPUT_UNITS,
+    U_AY,
+    U_ROLL,
+    RigidParams,
+    contract_functions,
+    parameter,
+    rolled_head_outputs,
+)
 
 Array = NDArray[np.float64]
 
-INPUT_NAMES: tuple[str, ...] = (
-    "seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc", "yaw_rate",
-)
-"""Seat port of interfaces.md (all declared; seat_vz is not used)."""
-
-OUTPUT_NAMES: tuple[str, ...] = (
-    "head_fx", "head_fy", "head_fz", "head_wx", "head_wy", "head_wz",
-    "head_roll", "head_roll_rel", "head_y_rel",
-    "seat_force_y", "seat_force_z", "seat_moment_x",
-)
-"""Head port and seat reactions of interfaces.md."""
-
-OUTPUT_UNITS: dict[str, str] = {
-    "head_fx": "m/s2", "head_fy": "m/s2", "head_fz": "m/s2",
-    "head_wx": "rad/s", "head_wy": "rad/s", "head_wz": "rad/s",
-    "head_roll": "rad", "head_roll_rel": "rad", "head_y_rel": "m",
-    "seat_force_y": "N", "seat_force_z": "N", "seat_moment_x": "N.m",
-}
-
 STATE_NAMES: tuple[str, ...] = ("theta", "theta_dot")
 """Head roll relative to the body (rad) and its rate (rad/s)."""
-
-U_VY, U_VZ, U_AY, U_AZ, U_ROLL, U_ROLL_RATE, U_ROLL_ACC, U_YAW_RATE = range(8)
 
 FIT_PROVENANCE = (
     "K, omega_n, zeta: least-squares fit (passenger_headroll.fit.fit, relative complex "
@@ -80,67 +71,31 @@ FIT_PROVENANCE = (
 )
 
 
-def _p(default: float, unit: str, doc: str) -> Any:
-    return field(default=default, metadata={"unit": unit, "doc": doc})
+@dataclass(frozen=True)
+class _HeadRollResponse:
+    """The fitted head-roll response: the fields of :class:`HeadRollParams` ahead of the body."""
+
+    K: float = parameter(0.06993172018137188, "rad.s2/m",
+                         "static head roll relative to the body per unit lateral specific force "
+                         "(fitted to the 12-DOF passenger)")
+    omega_n: float = parameter(5.35412352956555, "rad/s",
+                               "natural angular frequency of the head-roll response (fitted)")
+    zeta: float = parameter(0.20706650664345153, "1",
+                            "damping ratio of the head-roll response (fitted)")
 
 
 @dataclass(frozen=True)
-class HeadRollParams:
+class HeadRollParams(RigidParams, _HeadRollResponse):
     """Parameters of the head-roll passenger (SI units); see FIT_PROVENANCE for K, omega_n,
-    zeta, and passenger_rigid.RigidParams for the body (12-DOF default occupant lumped)."""
+    zeta, and passenger_rigid.RigidParams for the body (12-DOF default occupant lumped).
+    Fields: K, omega_n, zeta, then the body's."""
 
-    K: float = _p(0.06993172018137188, "rad.s2/m",
-                  "static head roll relative to the body per unit lateral specific force "
-                  "(fitted to the 12-DOF passenger)")
-    omega_n: float = _p(5.35412352956555, "rad/s",
-                        "natural angular frequency of the head-roll response (fitted)")
-    zeta: float = _p(0.20706650664345153, "1", "damping ratio of the head-roll response (fitted)")
-    mass: float = _p(55.83, "kg", "mass the seat carries (12-DOF default supported mass)")
-    cg_height: float = _p(0.3817468296614724, "m",
-                          "centre-of-mass height above the seat point (12-DOF default)")
-    roll_inertia: float = _p(3.8942044364128052, "kg.m2",
-                             "roll moment of inertia about the centre of mass (12-DOF default)")
-    head_height: float = _p(0.80475, "m",
-                            "head (vestibular) height above the seat point (12-DOF head centre)")
-    gravity: float = _p(9.81, "m/s2", "magnitude of gravity")
+    POSITIVE: ClassVar[tuple[str, ...]] = ("omega_n", "zeta", *RigidParams.POSITIVE)
 
-    def validate(self) -> HeadRollParams:
-        """Return self; raise ValueError naming the first unphysical field."""
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ValueError(f"{f.name}={value!r} must be a finite number "
-                                 f"({f.metadata['unit']})")
-        for name in ("omega_n", "zeta", "mass", "gravity"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"{name}={getattr(self, name)!r} must be > 0 "
-                                 f"({self.unit(name)})")
-        for name in ("cg_height", "roll_inertia", "head_height"):
-            if getattr(self, name) < 0.0:
-                raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0 "
-                                 f"({self.unit(name)})")
+    def check_model(self) -> None:
         if abs(self.K) * self.gravity > 1.0:
             raise ValueError(f"K={self.K!r} rad.s2/m gives more than 1 rad of head roll per g; "
                              "use |K| <= 1/gravity")
-        return self
-
-    def unit(self, name: str) -> str:
-        return next(f.metadata["unit"] for f in fields(self) if f.name == name)
-
-
-def foh_discretize(a: Array, b: Array, h: float) -> tuple[Array, Array]:
-    """Exact discretisation of x' = A x + B w, w linear from w0 to w1 over ``h``:
-    (Phi, [G0 G1]) with x(h) = Phi x(0) + G0 w0 + G1 w1."""
-    n, m = b.shape
-    z = np.zeros((n + 2 * m, n + 2 * m))
-    z[:n, :n] = a
-    z[:n, n:n + m] = b
-    z[n:n + m, n + m:] = np.eye(m)
-    e = expm(z * h)
-    phi = e[:n, :n]
-    ga = e[:n, n:n + m]
-    gb = e[:n, n + m:] / h
-    return phi, np.hstack((ga - gb, gb))
 
 
 class HeadRollModel:
@@ -180,51 +135,14 @@ class HeadRollModel:
         return phi @ np.asarray(x, dtype=float) + gam @ w
 
     def outputs(self, x: ArrayLike, u: ArrayLike) -> Array:
-        p = self.params
-        u = np.asarray(u, dtype=float)
-        th, th_dot = float(x[0]), float(x[1])
-        g, roll = p.gravity, float(u[U_ROLL])
-        alpha, yaw = float(u[U_ROLL_ACC]), float(u[U_YAW_RATE])
-        fy = float(u[U_AY]) + g * math.sin(roll)
-        fz = float(u[U_AZ]) + g * math.cos(roll)
-        fby = fy - alpha * p.head_height
-        c, s = math.cos(th), math.sin(th)
-        f_cg_y = fy - alpha * p.cg_height
-        return np.array([
-            -yaw * float(u[U_VY]), c * fby + s * fz, -s * fby + c * fz,
-            float(u[U_ROLL_RATE]) + th_dot, yaw * s, yaw * c,
-            roll + th, th, 0.0,
-            -p.mass * f_cg_y, -p.mass * fz,
-            p.mass * p.cg_height * f_cg_y - p.roll_inertia * alpha,
-        ])
+        return rolled_head_outputs(np.asarray(u, dtype=float), self.params, float(x[0]),
+                                   float(x[1]))
 
 
 # -- module-level functions of the contract (docs/architecture.md) -----------------------
-_models: dict[HeadRollParams, HeadRollModel] = {}
+model_for, initial_state, derivatives, outputs, step = contract_functions(HeadRollModel)
 
-
-def model_for(p: HeadRollParams) -> HeadRollModel:
-    model = _models.get(p)
-    if model is None:
-        if len(_models) >= 16:
-            _models.clear()
-        model = _models[p] = HeadRollModel(p)
-    return model
-
-
-def initial_state(p: HeadRollParams) -> Array:
-    return model_for(p).initial_state()
-
-
-def derivatives(x: ArrayLike, u: ArrayLike, p: HeadRollParams) -> Array:
-    return model_for(p).derivatives(x, u)
-
-
-def outputs(x: ArrayLike, u: ArrayLike, p: HeadRollParams) -> Array:
-    """Outputs in the order of OUTPUT_NAMES."""
-    return model_for(p).outputs(x, u)
-
-
-def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: HeadRollParams) -> Array:
-    """Advance ``x`` by ``h`` with f_y linear from f_y(u0) to f_y(u1) (exact, any h)."""
-    return model_for(p).step(x, u0, u1, h)
+# INPUT_NAMES, OUTPUT_NAMES, OUTPUT_UNITS: the port of the rigid passenger, whose body this is.
+__all__ = ["INPUT_NAMES", "OUTPUT_NAMES", "OUTPUT_UNITS", "STATE_NAMES", "FIT_PROVENANCE",
+           "HeadRollParams", "HeadRollModel", "foh_discretize",
+           "model_for", "initial_state", "derivatives", "outputs", "step"]

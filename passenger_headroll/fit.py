@@ -6,8 +6,9 @@ passenger's head roll relative to the body (``head_roll_rel``) per unit seat lat
 force with the body level (passenger_fmu.frequency_response "lateral" excitation, w = (1, 0,
 0)), at ``FIT_POINTS`` log-spaced frequencies over ``FIT_BAND_HZ``.
 
-Needs ``passenger_fmu`` (it is not bundled in PassengerHeadRoll.fmu and the FMU does not import
-this module). ``python -m passenger_headroll.fit`` prints the fit next to the stored defaults.
+Needs ``passenger_fmu`` (imported when a fit runs; the FMU does not import this module, though it
+bundles ``passenger_fmu`` for its port tables). ``python -m passenger_headroll.fit`` prints the fit
+next to the stored defaults.
 """
 
 from __future__ import annotations

@@ -31,13 +31,21 @@ point): with the specific force at the centre of mass f_cg = (., f_y - roll_acc 
     seat_moment_x = m z_cg f_cg_y - I_cg roll_acc.
 
 The model has no state: ``step`` returns the empty state, any step size is exact.
+
+Shared with the passengers whose body is this rigid passenger (``passenger_headroll``,
+``passenger_driver``): the port names and units, the body parameters (:class:`RigidParams`,
+which their parameter classes extend), the body-axes head force and seat reactions
+(:func:`body_terms`), the outputs of a head rolled about its centre
+(:func:`rolled_head_outputs`) and the module-level functions of the contract
+(:func:`contract_functions`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,8 +76,11 @@ STATE_NAMES: tuple[str, ...] = ()
 
 U_VY, U_VZ, U_AY, U_AZ, U_ROLL, U_ROLL_RATE, U_ROLL_ACC, U_YAW_RATE = range(8)
 
+ParamsT = TypeVar("ParamsT", bound="RigidParams")
 
-def _p(default: float, unit: str, doc: str) -> Any:
+
+def parameter(default: float, unit: str, doc: str) -> Any:
+    """A parameter field: default, SI unit and description (the FMU variable's)."""
     return field(default=default, metadata={"unit": unit, "doc": doc})
 
 
@@ -80,33 +91,49 @@ class RigidParams:
     Defaults: the 12-DOF passenger's default occupant (75 kg, the four seated modules)
     lumped into one rigid body, computed by ``passenger_rigid.defaults_from_12dof`` and
     checked by tests/test_passengers_alt.py.
+
+    A passenger built on this body extends it: its own fields in a frozen dataclass listed
+    after this one among the bases (``class XParams(RigidParams, _XFields)``: dataclass fields
+    follow the bases in reverse, so its own come first and the FMU parameters keep their
+    order), its positive fields ahead of the body's in ``POSITIVE``, its other checks in
+    ``check_model``.
     """
 
-    mass: float = _p(55.83, "kg", "mass the seat carries (12-DOF default supported mass)")
-    cg_height: float = _p(0.3817468296614724, "m",
-                          "centre-of-mass height above the seat point (12-DOF default)")
-    roll_inertia: float = _p(3.8942044364128052, "kg.m2",
-                             "roll moment of inertia about the centre of mass (12-DOF default)")
-    head_height: float = _p(0.80475, "m",
-                            "head (vestibular) height above the seat point (12-DOF head centre)")
-    gravity: float = _p(9.81, "m/s2", "magnitude of gravity")
+    POSITIVE: ClassVar[tuple[str, ...]] = ("mass", "gravity")
+    """Fields that must be > 0, checked in this order."""
+    NON_NEGATIVE: ClassVar[tuple[str, ...]] = ("cg_height", "roll_inertia", "head_height")
+    """Fields that must be >= 0, checked after ``POSITIVE``."""
 
-    def validate(self) -> RigidParams:
+    mass: float = parameter(55.83, "kg", "mass the seat carries (12-DOF default supported mass)")
+    cg_height: float = parameter(0.3817468296614724, "m",
+                                 "centre-of-mass height above the seat point (12-DOF default)")
+    roll_inertia: float = parameter(
+        3.8942044364128052, "kg.m2",
+        "roll moment of inertia about the centre of mass (12-DOF default)")
+    head_height: float = parameter(
+        0.80475, "m", "head (vestibular) height above the seat point (12-DOF head centre)")
+    gravity: float = parameter(9.81, "m/s2", "magnitude of gravity")
+
+    def validate(self: ParamsT) -> ParamsT:
         """Return self; raise ValueError naming the first unphysical field."""
         for f in fields(self):
             value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f"{f.name}={value!r} must be a finite number "
                                  f"({f.metadata['unit']})")
-        for name in ("mass", "gravity"):
+        for name in self.POSITIVE:
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be > 0 "
                                  f"({self.unit(name)})")
-        for name in ("cg_height", "roll_inertia", "head_height"):
+        for name in self.NON_NEGATIVE:
             if getattr(self, name) < 0.0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0 "
                                  f"({self.unit(name)})")
+        self.check_model()
         return self
+
+    def check_model(self) -> None:
+        """The checks of a passenger built on this body, after those of the fields' signs."""
 
     def unit(self, name: str) -> str:
         return next(f.metadata["unit"] for f in fields(self) if f.name == name)
@@ -118,6 +145,31 @@ def seat_specific_force(u: ArrayLike, g: float) -> tuple[float, float, float]:
     phi = float(u[U_ROLL])
     return (-float(u[U_YAW_RATE]) * float(u[U_VY]), float(u[U_AY]) + g * math.sin(phi),
             float(u[U_AZ]) + g * math.cos(phi))
+
+
+def body_terms(u: ArrayLike, p: RigidParams) -> tuple[float, ...]:
+    """(f_bx, f_by, f_bz, seat_force_y, seat_force_z, seat_moment_x): the specific force at the
+    head height in body axes and the seat reactions of the rigid body."""
+    fx, fy, fz = seat_specific_force(u, p.gravity)
+    alpha = float(u[U_ROLL_ACC])
+    f_cg_y = fy - alpha * p.cg_height
+    return (fx, fy - alpha * p.head_height, fz, -p.mass * f_cg_y, -p.mass * fz,
+            p.mass * p.cg_height * f_cg_y - p.roll_inertia * alpha)
+
+
+def rolled_head_outputs(u: ArrayLike, p: RigidParams, theta: float, theta_dot: float) -> Array:
+    """Outputs (order of OUTPUT_NAMES) of the rigid passenger whose head rolls about its own
+    centre by ``theta`` relative to the body, at the rate ``theta_dot``: head axes are body
+    axes rolled by theta, head_y_rel = 0, the seat reactions are the rigid body's."""
+    fx, fby, fz, *reactions = body_terms(u, p)
+    c, s = math.cos(theta), math.sin(theta)
+    yaw = float(u[U_YAW_RATE])
+    return np.array([
+        fx, c * fby + s * fz, -s * fby + c * fz,
+        float(u[U_ROLL_RATE]) + theta_dot, yaw * s, yaw * c,
+        float(u[U_ROLL]) + theta, theta, 0.0,
+        *reactions,
+    ])
 
 
 class RigidModel:
@@ -138,36 +190,50 @@ class RigidModel:
         return np.zeros(0)
 
     def outputs(self, x: ArrayLike, u: ArrayLike) -> Array:
-        p = self.params
         u = np.asarray(u, dtype=float)
-        fx, fy, fz = seat_specific_force(u, p.gravity)
-        alpha = float(u[U_ROLL_ACC])
-        f_cg_y = fy - alpha * p.cg_height
+        fx, fby, fz, *reactions = body_terms(u, self.params)
         return np.array([
-            fx, fy - alpha * p.head_height, fz,
+            fx, fby, fz,
             float(u[U_ROLL_RATE]), 0.0, float(u[U_YAW_RATE]),
             float(u[U_ROLL]), 0.0, 0.0,
-            -p.mass * f_cg_y, -p.mass * fz,
-            p.mass * p.cg_height * f_cg_y - p.roll_inertia * alpha,
+            *reactions,
         ])
 
 
 # -- module-level functions of the contract (docs/architecture.md) -----------------------
-def initial_state(p: RigidParams) -> Array:
-    return RigidModel(p).initial_state()
+def contract_functions(model_type: Callable[[Any], Any], size: int = 16) -> tuple[Callable, ...]:
+    """(model_for, initial_state, derivatives, outputs, step) of a core whose model class is
+    ``model_type``: ``model_for(p)`` builds (and so validates) the model of ``p`` on first use
+    and keeps those of up to ``size`` parameter sets (with what they cache, such as the
+    discretisation of a step size); the others call that model."""
+    models: dict[Any, Any] = {}
+
+    def model_for(p: Any) -> Any:
+        model = models.get(p)
+        if model is None:
+            if len(models) >= size:
+                models.clear()
+            model = models[p] = model_type(p)
+        return model
+
+    def initial_state(p: Any) -> Array:
+        return model_for(p).initial_state()
+
+    def derivatives(x: ArrayLike, u: ArrayLike, p: Any) -> Array:
+        return model_for(p).derivatives(x, u)
+
+    def outputs(x: ArrayLike, u: ArrayLike, p: Any) -> Array:
+        """Outputs in the order of OUTPUT_NAMES."""
+        return model_for(p).outputs(x, u)
+
+    def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: Any) -> Array:
+        """Advance ``x`` by ``h`` with the input linear from ``u0`` to ``u1``."""
+        return model_for(p).step(x, u0, u1, h)
+
+    return model_for, initial_state, derivatives, outputs, step
 
 
-def derivatives(x: ArrayLike, u: ArrayLike, p: RigidParams) -> Array:
-    return RigidModel(p).derivatives(x, u)
-
-
-def outputs(x: ArrayLike, u: ArrayLike, p: RigidParams) -> Array:
-    """Outputs in the order of OUTPUT_NAMES."""
-    return RigidModel(p).outputs(x, u)
-
-
-def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: RigidParams) -> Array:
-    return RigidModel(p).step(x, u0, u1, h)
+model_for, initial_state, derivatives, outputs, step = contract_functions(RigidModel)
 
 
 def defaults_from_12dof() -> dict[str, float]:
