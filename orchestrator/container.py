@@ -36,7 +36,6 @@ import numpy as np
 import pandas as pd
 
 from . import connections as conn
-from .errors import UserError
 from .scenario import Scenario
 
 ROLES = ("vehicle", "passenger", "svc")
@@ -159,10 +158,6 @@ def build_container(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
     from .ssp import export_inputs
 
     scenario, fmus = export_inputs(scenario, fmu_dir, build)
-    stems = [p.stem for p in fmus.values()]
-    if len(set(stems)) != len(stems):
-        raise UserError(f"two roles use FMUs of the same name ({', '.join(stems)}); the "
-                        "container extracts each to resources/<name>; rename one")
     config = configuration(scenario, fmus)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

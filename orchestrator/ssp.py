@@ -224,7 +224,12 @@ def export_inputs(scenario: Scenario, fmu_dir: Path | None, build: bool
     fmu_dir = Path(fmu_dir) if fmu_dir is not None else fmu_build.default_fmu_dir()
     if build:
         fmu_build.ensure_fmus(fmu_dir)
-    return scenario, component_fmus(scenario, fmu_dir)
+    fmus = component_fmus(scenario, fmu_dir)
+    # Both formats file each FMU under its name (the container under its stem).
+    stems = [p.stem for p in fmus.values()]
+    if len(set(stems)) != len(stems):
+        raise UserError(f"two roles use FMUs of the same name ({', '.join(stems)}); rename one")
+    return scenario, fmus
 
 
 def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
@@ -233,10 +238,6 @@ def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
     from . import fmu_build
 
     scenario, fmus = export_inputs(scenario, fmu_dir, build)
-    names = [p.name for p in fmus.values()]
-    if len(set(names)) != len(names):
-        raise UserError(f"two roles use FMUs of the same file name ({', '.join(names)}); "
-                        "rename one")
     entries = {
         "SystemStructure.ssd": ssd_xml(scenario, fmus),
         PARAMETERS_SSV: ssv_xml(parameter_table(scenario, fmus), f"{scenario.name} parameters"),
