@@ -8,10 +8,9 @@ import itertools
 import shutil
 import signal
 import threading
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 
-import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
@@ -20,6 +19,10 @@ from fmpy.fmi2 import (
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
+    fmi2Real,
+    fmi2True,
+    fmi2ValueReference,
+    fmi2Warning,
 )
 from fmpy.fmi2 import calloc as _calloc
 from fmpy.fmi2 import free as _free
@@ -163,20 +166,56 @@ class FmuInstance:
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
         self._fmu.setReal(vrs, values)
 
-    def get_real(self, vrs: Sequence[int]) -> np.ndarray:
-        return np.asarray(self._fmu.getReal(vrs))
-
-    def do_step(self, t: float, h: float) -> None:
-        self._fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-
     def last_message(self) -> str:
         """The FMU's own error messages (not the wrapper's), or a hint that it logged none."""
         own = [m for m in self.messages if m.startswith("[ERROR]")]
         return " ".join(own or self.messages[-1:]) or "the FMU logged no message"
 
+    # Hot-loop I/O. FMPy's setReal/getReal build two ctypes arrays per call and go through a
+    # logging wrapper; these bind the library functions and reuse the arrays (about 3 us
+    # saved per step and FMU, a tenth of a pythonfmu step).
+    def real_setter(self, vrs: Sequence[int]) -> Callable[[Sequence[float]], None]:
+        """A function that sets the Reals ``vrs`` to the values it is given."""
+        n = len(vrs)
+        refs, values = (fmi2ValueReference * n)(*vrs), (fmi2Real * n)()
+        fun, comp = self._fmu.dll.fmi2SetReal, self._fmu.component
+
+        def set_real(new: Sequence[float]) -> None:
+            values[:] = new
+            status = fun(comp, refs, n, values)
+            if status > fmi2Warning:
+                raise FMICallException(function="fmi2SetReal", status=status)
+
+        return set_real
+
+    def real_getter(self, vrs: Sequence[int]) -> Callable[[], list[float]]:
+        """A function that returns the values of the Reals ``vrs``."""
+        n = len(vrs)
+        refs, values = (fmi2ValueReference * n)(*vrs), (fmi2Real * n)()
+        fun, comp = self._fmu.dll.fmi2GetReal, self._fmu.component
+
+        def get_real() -> list[float]:
+            status = fun(comp, refs, n, values)
+            if status > fmi2Warning:
+                raise FMICallException(function="fmi2GetReal", status=status)
+            return values[:]
+
+        return get_real
+
+    def stepper(self) -> Callable[[float, float], None]:
+        """A function ``step(t, h)`` that calls fmi2DoStep."""
+        fun, comp = self._fmu.dll.fmi2DoStep, self._fmu.component
+
+        def do_step(t: float, h: float) -> None:
+            status = fun(comp, t, h, fmi2True)
+            if status > fmi2Warning:
+                raise FMICallException(function="fmi2DoStep", status=status)
+
+        return do_step
+
     @property
     def raw(self) -> FMU2Slave:
-        """The FMPy object, for hot loops that bind its methods once."""
+        """The FMPy object."""
         return self._fmu
 
     def close(self) -> None:

@@ -108,11 +108,10 @@ def drive_fmu(
     with FmuInstance(fmu_path, Path(fmu_path).stem) as fmu:
         vin, vout = fmu.vrs(names), fmu.vrs(outputs)
         fmu.set_parameters(parameters or {})
-        raw = fmu.raw
-        raw.setReal(vin, table[0].tolist())
+        set_real, do_step, get_real = fmu.real_setter(vin), fmu.stepper(), fmu.real_getter(vout)
+        set_real(table[0].tolist())
         fmu.initialize(float(time[0]), float(time[-1]))
-        result[0] = raw.getReal(vout)
-        set_real, do_step, get_real = raw.setReal, raw.doStep, raw.getReal
+        result[0] = get_real()
         rows = table.tolist()
         times = time.tolist()
         k = 1
@@ -121,9 +120,9 @@ def drive_fmu(
                 for k in range(1, len(times)):
                     if interrupted:
                         raise KeyboardInterrupt
-                    set_real(vin, rows[k])
+                    set_real(rows[k])
                     do_step(times[k - 1], times[k] - times[k - 1])
-                    result[k] = get_real(vout)
+                    result[k] = get_real()
         except (Exception, KeyboardInterrupt) as exc:  # noqa: BLE001 - FMPy raises several
             partial = pd.DataFrame(result[:k], columns=list(outputs))
             partial.insert(0, "time", time[:k])

@@ -197,18 +197,18 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     v_out, p_out, s_out = (fmus[r].vrs(out_names[r]) for r in ("vehicle", "passenger", "svc"))
 
     # Initialisation in dependency order, so every FMU starts from consistent inputs.
-    v_set, v_step, v_get = veh.raw.setReal, veh.raw.doStep, veh.raw.getReal
-    p_set, p_step, p_get = pas.raw.setReal, pas.raw.doStep, pas.raw.getReal
-    s_set, s_step, s_get = svc.raw.setReal, svc.raw.doStep, svc.raw.getReal
-    v_set(v_in[:1], steer[:1])
+    v_set, v_step, v_get = veh.real_setter(v_in), veh.stepper(), veh.real_getter(v_out)
+    p_set, p_step, p_get = pas.real_setter(p_in), pas.stepper(), pas.real_getter(p_out)
+    s_set, s_step, s_get = svc.real_setter(s_in), svc.stepper(), svc.real_getter(s_out)
+    veh.set_real(v_in[:1], steer[:1])
     veh.initialize(0.0, scenario.duration)
-    yv = v_get(v_out)
-    p_set(p_in, [yv[i] for i in vp_src])
+    yv = v_get()
+    p_set([yv[i] for i in vp_src])
     pas.initialize(0.0, scenario.duration)
-    yp = p_get(p_out)
-    s_set(s_in, [yp[i] for i in ps_src])
+    yp = p_get()
+    s_set([yp[i] for i in ps_src])
     svc.initialize(0.0, scenario.duration)
-    ys = s_get(s_out)
+    ys = s_get()
     # The sedan's mass already carries its occupants; only the passenger's dynamic reaction
     # is fed back, so the car starts at its own static equilibrium.
     rest = [yp[i] for i in pv_src]
@@ -217,7 +217,8 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     extra: list[float] = []
     if record_inputs:
         columns += [f"passenger.in.{d}" for _, d in conn.VEHICLE_TO_PASSENGER]
-        extra = p_get(p_in)
+        p_inputs = pas.real_getter(p_in)
+        extra = p_inputs()
     n_rows = n_steps // every + 1
     record = np.full((n_rows, len(columns)), np.nan)
     record[0] = [0.0, steer[0], *yv, *yp, *ys, *extra]
@@ -234,31 +235,31 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
                     raise KeyboardInterrupt
                 t = k * h
                 if two_way:
-                    v_set(v_in, [steer[k + 1], *[yp[i] - r for i, r in zip(pv_src, rest)]])
+                    v_set([steer[k + 1], *[yp[i] - r for i, r in zip(pv_src, rest)]])
                 else:
-                    v_set(v_in, [steer[k + 1]])
+                    v_set((steer[k + 1],))
                 if jacobi:  # every FMU fed the outputs of the previous step
-                    p_set(p_in, [yv[i] for i in vp_src])
-                    s_set(s_in, [yp[i] for i in ps_src])
+                    p_set([yv[i] for i in vp_src])
+                    s_set([yp[i] for i in ps_src])
                 c0 = clock()
                 v_step(t, h)
-                yv = v_get(v_out)
+                yv = v_get()
                 c1 = clock()
                 if not jacobi:  # Gauss-Seidel: fed the upstream outputs at the new time
-                    p_set(p_in, [yv[i] for i in vp_src])
+                    p_set([yv[i] for i in vp_src])
                 p_step(t, h)
-                yp = p_get(p_out)
+                yp = p_get()
                 c2 = clock()
                 if not jacobi:
-                    s_set(s_in, [yp[i] for i in ps_src])
+                    s_set([yp[i] for i in ps_src])
                 s_step(t, h)
-                ys = s_get(s_out)
+                ys = s_get()
                 spent[0] += c1 - c0
                 spent[1] += c2 - c1
                 spent[2] += clock() - c2
                 if (k + 1) % every == 0:
                     if record_inputs:
-                        extra = p_get(p_in)
+                        extra = p_inputs()
                     record[row] = [(k + 1) * h, steer[k + 1], *yv, *yp, *ys, *extra]
                     row += 1
                     if row % 64 == 0:
