@@ -88,3 +88,13 @@ def test_unit_strings_resolve_to_si_base_units(unit, factor, exps):
     from orchestrator.units import base_units
 
     assert base_units(unit) == (pytest.approx(factor), exps)
+
+
+def test_build_command_builds_and_validates_every_fmu(tmp_path, capsys):
+    from orchestrator.cli import main
+
+    assert main(["build", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    for spec in fmu_build.FMUS:
+        assert f"{spec.filename}: valid" in out
+        assert (tmp_path / spec.filename).is_file()

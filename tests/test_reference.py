@@ -76,3 +76,19 @@ def test_run_reference_from_the_command_line(tmp_path, capsys):
     assert main(["run", CASE22, "--reference", "--duration", "10", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["solver"] == "DOP853" and summary["lat_acc_amplitude"] > 4.0
+
+
+def test_convergence_and_bond_commands_write_their_files(tmp_path, capsys, fmu_dir):
+    conv = tmp_path / "conv"
+    assert main(["convergence", CASE22, "--duration", "10", "--steps", "0.1", "0.05",
+                 "--out", str(conv), "--fmus", str(fmu_dir)]) == 0
+    data = json.loads((conv / "convergence.json").read_text())
+    assert [r["step_s"] for r in data["rows"]] == [0.1, 0.05]
+    assert data["rows"][1]["head_roll_rms_err"] < data["rows"][0]["head_roll_rms_err"]
+    assert (conv / "convergence.png").stat().st_size > 10_000
+    bond_dir = tmp_path / "bond"
+    assert main(["reproduce", "bond", "--duration", "10", "--out", str(bond_dir),
+                 "--fmus", str(fmu_dir)]) == 0
+    saved = json.loads((bond_dir / "bond.json").read_text())
+    assert {"lat_vel_rms_diff_pct", "roll_rate_rms_diff_pct", "wall_time_ratio"} <= set(saved)
+    assert "roll rate RMS difference" in capsys.readouterr().out
