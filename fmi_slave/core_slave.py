@@ -104,7 +104,6 @@ class CoreSlave(Fmi2Slave):
         self.log(message, Fmi2Status.error)
         return False
 
-
     def _publish(self, y: np.ndarray) -> None:
         self.__dict__.update(zip(self._output_names, y.tolist()))
 
@@ -115,6 +114,9 @@ class CoreSlave(Fmi2Slave):
             model = self.make_model(self.make_params(values))
         except ValueError as exc:
             self._failed_step(f"{name}: invalid parameter: {exc}")
+            return
+        except Exception as exc:  # noqa: BLE001 - nothing may raise into pythonfmu
+            self._failed_step(f"{name}: initialisation failed: {type(exc).__name__}: {exc}")
             return
         u = np.array([getattr(self, n) for n in self._input_names], dtype=float)
         if not np.all(np.isfinite(u)):
@@ -136,7 +138,7 @@ class CoreSlave(Fmi2Slave):
         d = self.__dict__
         values = [d[n] for n in self._input_names]
         u1 = np.array(values)
-        if not math.isfinite(math.fsum(values)):
+        if not all(map(math.isfinite, values)):
             bad = ", ".join(
                 f"{n}={val}" for n, val in zip(self._input_names, values)
                 if not math.isfinite(val)
@@ -147,14 +149,19 @@ class CoreSlave(Fmi2Slave):
             )
         try:
             x = self._model.step(self._x, self._u_prev, u1, step_size)
+            if not math.isfinite(x @ x):  # one reduction; overflow to inf is divergence too
+                return self._failed_step(
+                    f"{name}: the state became non-finite in the step from "
+                    f"t={current_time:.6g} s (h={step_size:.6g} s); the input is too large "
+                    "for the model or the step is too long. Results up to t are valid."
+                )
+            y = self._model.outputs(x, u1)
         except (FloatingPointError, ValueError) as exc:
             return self._failed_step(f"{name} at t={current_time:.6g} s: {exc}")
-        if not math.isfinite(x @ x):  # one reduction; overflow to inf counts as divergence
+        except Exception as exc:  # noqa: BLE001 - nothing may raise into pythonfmu
             return self._failed_step(
-                f"{name}: the state became non-finite in the step from t={current_time:.6g} s "
-                f"(h={step_size:.6g} s); the input is too large for the model or the step is "
-                "too long. Results up to t are valid."
+                f"{name} at t={current_time:.6g} s: internal error {type(exc).__name__}: {exc}"
             )
         self._x, self._u_prev = x, u1
-        self._publish(self._model.outputs(x, u1))
+        self._publish(y)
         return True

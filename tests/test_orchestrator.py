@@ -169,3 +169,20 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path, fmu_dir):
     assert summary["complete"] is False and "interrupted" in summary["message"]
     assert 0 < summary["simulated_s"] < 7200
     assert "INCOMPLETE" in stdout and "Traceback" not in stderr
+
+
+def test_an_fmu_failure_mid_ride_keeps_the_rows_before_it(fmu_dir, monkeypatch):
+    from orchestrator import scenario as scenario_module
+
+    good = scenario_module.Steering.signal
+
+    def broken(self, base=None):
+        f = good(self, base)
+        return lambda t: np.where(t < 5.0, f(t), np.nan)
+
+    monkeypatch.setattr(scenario_module.Steering, "signal", broken)
+    result = run_scenario(load(CASE22).replace(duration=10.0), fmu_dir)
+    assert not result.complete
+    assert "steer=nan" in result.message and "t = 4.95 s" in result.message
+    assert result.df["time"].iloc[-1] == pytest.approx(4.9)
+    assert np.isfinite(result.df.drop(columns="steer").to_numpy()).all()
