@@ -338,8 +338,9 @@ def test_substeps_follow_max_substep_and_converge_at_fourth_order() -> None:
     err_4 = np.max(np.abs(step(x0, u0, u1, 0.04, p, max_substep=0.01) - fine))
     assert err_1 > 0.0
     assert err_4 < err_1 / 100.0  # RK4: 4 substeps cut the error by ~4^4 = 256
-    default = VehicleModel(p).max_substep  # the tyre-rate bound at 50 km/h
-    assert 0.01 < default < DEFAULT_MAX_SUBSTEP
+    default = VehicleModel(p).max_substep
+    assert default == DEFAULT_MAX_SUBSTEP  # at 50 km/h the tyre-rate bound (0.036 s) is looser
+    assert VehicleModel(VehicleParams(speed=30 / 3.6)).max_substep < DEFAULT_MAX_SUBSTEP
     assert np.array_equal(step(x0, u0, u1, 0.04, p), step(x0, u0, u1, 0.04, p, default))
     assert np.array_equal(step(x0, u0, u1, 0.0, p), x0)
 

@@ -170,9 +170,11 @@ DEFAULT_MAX_SUBSTEP = 0.025
 """s. Longest RK4 substep of :func:`step` unless the caller gives one; see also
 :meth:`VehicleModel.max_substep`, which shortens it at low speed where the tyre modes are fast."""
 
-# |lambda h| kept below this for the fastest tyre (lateral/yaw) mode: RK4 is stable up to 2.78
-# and accurate to ~1e-4 per step at 0.5; the modes are about (C_f + C_r) / (m U) fast.
-_STIFF_LAMBDA_H = 0.5
+# |lambda h| kept below this for the fastest tyre (lateral/yaw) mode, about (C_f + C_r) / (m U)
+# fast: RK4 is stable up to 2.78, and at 1.0 it damps that (only decaying) mode within 2 % of
+# exact per substep, while the response at manoeuvre frequencies is untouched: against the
+# monolithic reference the co-simulation error is the same as with 0.5 (docs/convergence.md).
+_STIFF_LAMBDA_H = 1.0
 
 _Accel = Callable[..., tuple[float, ...]]
 
