@@ -36,22 +36,10 @@ import numpy as np
 import pandas as pd
 
 from . import connections as conn
+from .connections import ROLES
 from .scenario import Scenario
 
-ROLES = ("vehicle", "passenger", "svc")
 MODEL_NAME = "MotionSickness"
-
-
-def _output_names(mds: dict) -> dict[str, dict[str, str]]:
-    """Container name of every component output: plain, or ``role.name`` when shared."""
-    count: dict[str, int] = {"time": 1, "steer": 1}
-    for md in mds.values():
-        for v in md.modelVariables:
-            if v.causality == "output":
-                count[v.name] = count.get(v.name, 0) + 1
-    return {role: {v.name: (v.name if count[v.name] == 1 else f"{role}.{v.name}")
-                   for v in md.modelVariables if v.causality == "output"}
-            for role, md in mds.items()}
 
 
 def configuration(scenario: Scenario, fmus: dict[str, Path]):
@@ -69,6 +57,7 @@ def configuration(scenario: Scenario, fmus: dict[str, Path]):
         Unknown,
     )
 
+    from .master import output_columns
     from .ssp import parameter_table
     from .units import base_units
 
@@ -98,7 +87,9 @@ def configuration(scenario: Scenario, fmus: dict[str, Path]):
                           start=repr(float(value)), canHandleMultipleSetPerTimeInstant=False),
             [(comps[role], inner)])
     outputs = []
-    for role, names in _output_names(mds).items():
+    for role, names in output_columns(
+        {role: [v.name for v in md.modelVariables if v.causality == "output"]
+         for role, md in mds.items()}).items():
         for inner_name, name in names.items():
             inner = var[role][inner_name]
             v = ModelVariable(name=name, type="Real", causality="output",

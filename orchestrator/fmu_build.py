@@ -34,7 +34,7 @@ from pathlib import Path
 
 import pythonfmu
 
-from .units import base_units
+from .units import base_unit_attributes
 
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 _GUID_NAMESPACE = uuid.UUID("6f1d2a52-3c1b-4f53-9d65-2d1e2b0a7c11")
@@ -174,12 +174,8 @@ def is_stale(spec: FmuSpec, fmu_dir: Path) -> bool:
 def _unit_definitions(units: set[str]) -> ET.Element:
     defs = ET.Element("UnitDefinitions")
     for unit in sorted(units):
-        factor, exps = base_units(unit)
         el = ET.SubElement(defs, "Unit", name=unit)
-        attrs = {k: str(v) for k, v in exps.items()}
-        if factor != 1.0:
-            attrs["factor"] = repr(factor)
-        ET.SubElement(el, "BaseUnit", attrs)
+        ET.SubElement(el, "BaseUnit", base_unit_attributes(unit))
     return defs
 
 

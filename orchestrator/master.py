@@ -54,6 +54,32 @@ def resolve_fmu(name: str, fmu_dir: Path, base_dir: Path | None = None) -> Path:
                     "`mscosim build` or give its path")
 
 
+def role_fmus(scenario: Scenario, fmu_dir: Path) -> dict[str, Path]:
+    """The FMU file of each role (orchestrator.connections.ROLES) for a scenario."""
+    return {
+        "vehicle": resolve_fmu("Vehicle.fmu", fmu_dir),
+        "passenger": resolve_fmu(scenario.passenger_fmu, fmu_dir, scenario.base_dir),
+        "svc": resolve_fmu("SVC.fmu", fmu_dir),
+    }
+
+
+def role_parameters(scenario: Scenario) -> dict[str, dict[str, float]]:
+    """The scenario's FMU parameter values by role (the SVC set resolved to numbers)."""
+    return {"vehicle": dict(scenario.vehicle), "passenger": dict(scenario.passenger),
+            "svc": scenario.svc_parameters()}
+
+
+def output_columns(out_names: Mapping[str, list[str]]) -> dict[str, dict[str, str]]:
+    """Result column of each role's outputs: the output name, or ``role.name`` where two
+    roles share it (or it is ``time`` or ``steer``, which the master records itself)."""
+    count = {"time": 1, "steer": 1}
+    for names in out_names.values():
+        for n in names:
+            count[n] = count.get(n, 0) + 1
+    return {role: {n: n if count[n] == 1 else f"{role}.{n}" for n in names}
+            for role, names in out_names.items()}
+
+
 def _outputs(fmu: FmuInstance) -> list[str]:
     return [v.name for v in fmu.md.modelVariables if v.causality == "output"]
 
@@ -152,11 +178,7 @@ def run_scenario(
         fmu_build.ensure_fmus(fmu_dir)
     if method not in (GAUSS_SEIDEL, JACOBI):
         raise UserError(f"unknown master method {method!r}; use {GAUSS_SEIDEL} or {JACOBI}")
-    paths = {
-        "vehicle": resolve_fmu("Vehicle.fmu", fmu_dir),
-        "passenger": resolve_fmu(scenario.passenger_fmu, fmu_dir, scenario.base_dir),
-        "svc": resolve_fmu("SVC.fmu", fmu_dir),
-    }
+    paths = role_fmus(scenario, fmu_dir)
     from .port_check import check_role
 
     for role, path in paths.items():
@@ -175,9 +197,8 @@ def run_scenario(
 def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
                 progress: bool, wall0: float, record_inputs: bool) -> Result:
     veh, pas, svc = fmus["vehicle"], fmus["passenger"], fmus["svc"]
-    veh.set_parameters(scenario.vehicle)
-    pas.set_parameters(scenario.passenger)
-    svc.set_parameters(scenario.svc_parameters())
+    for role, values in role_parameters(scenario).items():
+        fmus[role].set_parameters(values)
 
     h = scenario.step
     n_steps = int(round(scenario.duration / h))
@@ -213,7 +234,8 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     # is fed back, so the car starts at its own static equilibrium.
     rest = [yp[i] for i in pv_src]
 
-    columns = ["time", "steer"] + _column_names(out_names)
+    columns = ["time", "steer"] + [c for cols in output_columns(out_names).values()
+                                   for c in cols.values()]
     extra: list[float] = []
     if record_inputs:
         columns += [f"passenger.in.{d}" for _, d in conn.VEHICLE_TO_PASSENGER]
@@ -283,15 +305,3 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     for role, seconds in zip(("vehicle", "passenger", "svc"), spent):
         summary[f"time_in_{role}_s"] = seconds
     return Result(scenario, df, summary, complete, message)
-
-
-def _column_names(out_names: dict[str, list[str]]) -> list[str]:
-    """Output names as columns; a name two FMUs share is prefixed by the role."""
-    seen: dict[str, int] = {}
-    for names in out_names.values():
-        for n in names:
-            seen[n] = seen.get(n, 0) + 1
-    seen["time"] = seen.get("time", 0) + 1
-    seen["steer"] = seen.get("steer", 0) + 1
-    return [n if seen[n] == 1 else f"{role}.{n}" for role, names in out_names.items()
-            for n in names]

@@ -28,7 +28,7 @@ from vehicle_fmu import VehicleModel
 
 from . import connections as conn
 from .errors import UserError
-from .master import Result, prepare_steering, summarize
+from .master import Result, output_columns, prepare_steering, summarize
 from .scenario import Scenario, coerce
 
 _V_TO_P = [V_OUT.index(s) for s, _ in conn.VEHICLE_TO_PASSENGER]
@@ -104,13 +104,11 @@ def run_reference(scenario: Scenario | str | Path | dict, rtol: float = 1e-9,
     for k, t in enumerate(sol.t):
         _, yv, yp, ys = system.evaluate(t, sol.y[:, k])
         rows.append(np.concatenate(([t, float(system.steer(np.array([t]))[0])], yv, yp, ys)))
-    columns = ["time", "steer", *V_OUT, *_unique(P_OUT, V_OUT), *svc_fmu.OUTPUT_NAMES]
+    names = output_columns({"vehicle": list(V_OUT), "passenger": list(P_OUT),
+                            "svc": list(svc_fmu.OUTPUT_NAMES)})
+    columns = ["time", "steer", *(c for cols in names.values() for c in cols.values())]
     df = pd.DataFrame(np.array(rows), columns=columns)
     summary = summarize(df, scenario)
     summary.update(wall_time_s=time.perf_counter() - wall0, complete=True,
                    solver="DOP853", rtol=rtol, atol=atol, rhs_evaluations=int(sol.nfev))
     return Result(scenario, df, summary)
-
-
-def _unique(names: tuple[str, ...], taken: tuple[str, ...]) -> list[str]:
-    return [n if n not in taken else f"passenger.{n}" for n in names]

@@ -44,6 +44,7 @@ import numpy as np
 import pandas as pd
 
 from . import connections as conn
+from .connections import ROLES
 from .errors import UserError
 from .scenario import Scenario
 
@@ -62,24 +63,6 @@ SYSTEM_OUTPUTS: tuple[tuple[str, str], ...] = (
     ("passenger", "head_roll"), ("passenger", "head_roll_rel"),
     ("svc", "msi"), ("svc", "conflict"),
 )
-ROLES = ("vehicle", "passenger", "svc")
-
-
-def component_fmus(scenario: Scenario, fmu_dir: Path) -> dict[str, Path]:
-    """The FMU file of each role for a scenario."""
-    from .master import resolve_fmu
-
-    return {
-        "vehicle": resolve_fmu("Vehicle.fmu", fmu_dir),
-        "passenger": resolve_fmu(scenario.passenger_fmu, fmu_dir, scenario.base_dir),
-        "svc": resolve_fmu("SVC.fmu", fmu_dir),
-    }
-
-
-def role_parameters(scenario: Scenario) -> dict[str, dict[str, float]]:
-    """The scenario's parameter values by role (the SVC set resolved to numbers)."""
-    return {"vehicle": dict(scenario.vehicle), "passenger": dict(scenario.passenger),
-            "svc": scenario.svc_parameters()}
 
 
 def parameter_table(scenario: Scenario, fmus: dict[str, Path]) -> list[tuple[str, float, str]]:
@@ -87,6 +70,8 @@ def parameter_table(scenario: Scenario, fmus: dict[str, Path]) -> list[tuple[str
     gives one, else the FMU's start value. A scenario value the FMU has no parameter for is an
     error (it would be silently ignored by an SSP tool)."""
     from fmpy import read_model_description
+
+    from .master import role_parameters
 
     rows: list[tuple[str, float, str]] = []
     for role, values in role_parameters(scenario).items():
@@ -107,16 +92,12 @@ def parameter_table(scenario: Scenario, fmus: dict[str, Path]) -> list[tuple[str
 def _unit_elements(parent, units: set[str], prefix: str) -> None:
     from lxml import etree
 
-    from .units import BASE, base_units
+    from .units import base_unit_attributes
 
     holder = etree.SubElement(parent, f"{{{prefix}}}Units")
     for unit in sorted(units):
-        factor, exps = base_units(unit)
         el = etree.SubElement(holder, f"{{{SSC_NS}}}Unit", name=unit)
-        attrs = {k: str(exps[k]) for k in BASE if exps.get(k)}
-        if factor != 1.0:
-            attrs["factor"] = repr(factor)
-        etree.SubElement(el, f"{{{SSC_NS}}}BaseUnit", attrs)
+        etree.SubElement(el, f"{{{SSC_NS}}}BaseUnit", base_unit_attributes(unit))
 
 
 def ssv_xml(rows: list[tuple[str, float, str]], name: str) -> bytes:
@@ -214,7 +195,7 @@ def export_inputs(scenario: Scenario, fmu_dir: Path | None, build: bool
     """What an export of the one-way system needs: the scenario with its steering resolved
     and the FMU of each role (built first when ``build``)."""
     from . import fmu_build
-    from .master import prepare_steering
+    from .master import prepare_steering, role_fmus
 
     if scenario.coupling != "one-way":
         raise UserError(f"{scenario.source or scenario.name}: coupling = {scenario.coupling!r}; "
@@ -224,7 +205,7 @@ def export_inputs(scenario: Scenario, fmu_dir: Path | None, build: bool
     fmu_dir = Path(fmu_dir) if fmu_dir is not None else fmu_build.default_fmu_dir()
     if build:
         fmu_build.ensure_fmus(fmu_dir)
-    fmus = component_fmus(scenario, fmu_dir)
+    fmus = role_fmus(scenario, fmu_dir)
     # Both formats file each FMU under its name (the container under its stem).
     stems = [p.stem for p in fmus.values()]
     if len(set(stems)) != len(stems):

@@ -25,6 +25,15 @@ _SYMBOLS: dict[str, tuple[float, dict[str, int]]] = {
 _FACTOR = re.compile(r"^([A-Za-z]+)(-?\d+)?$")
 
 
+def base_unit_attributes(unit: str) -> dict[str, str]:
+    """The attributes of a ``BaseUnit`` element (FMI 2.0 and SSP alike) for ``unit``."""
+    factor, exps = base_units(unit)
+    attrs = {k: str(exps[k]) for k in BASE if exps.get(k)}
+    if factor != 1.0:
+        attrs["factor"] = repr(factor)
+    return attrs
+
+
 def base_units(unit: str) -> tuple[float, dict[str, int]]:
     """(factor, exponents) of a unit string; raises ValueError for an unknown symbol."""
     if unit == "1":
