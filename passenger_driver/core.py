@@ -44,13 +44,13 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passenger_fmu.core import contract_functions
 from passenger_rigid.core import (
     INPUT_NAMES,
     OUTPUT_NAMES,
     OUTPUT_UNITS,
     U_AY,
     RigidParams,
-    contract_functions,
     parameter,
     rolled_head_outputs,
 )

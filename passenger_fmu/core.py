@@ -101,8 +101,9 @@ displaced contact points (weight times lateral offset).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -464,44 +465,47 @@ def foh_discretize(a: Array, b: Array, h: float) -> tuple[Array, Array]:
 
 
 # -- module-level functions of the contract ---------------------------------------------------
-_last_params: PassengerParams | None = None
-_last_model: PassengerModel | None = None
+def contract_functions(model_type: Callable[[Any], Any], size: int = 16) -> tuple[Callable, ...]:
+    """(model_for, initial_state, derivatives, outputs, step) of a core whose model class is
+    ``model_type`` (the module-level functions of docs/architecture.md). ``model_for(p)`` builds
+    (and so validates) the model of ``p`` on first use and keeps those of up to ``size``
+    parameter sets, with what they cache (the discretisation of a step size); the others call
+    that model. The passenger packages all use it."""
+    models: dict[Any, Any] = {}
+    last: list[Any] = [None, None]
+
+    def model_for(p: Any) -> Any:
+        # Identity fast path: hashing a many-field dataclass would cost more than a step.
+        if p is last[0]:
+            return last[1]
+        model = models.get(p)
+        if model is None:
+            if len(models) >= size:
+                models.clear()
+            model = models[p] = model_type(p)
+        last[:] = [p, model]
+        return model
+
+    def initial_state(p: Any) -> Array:
+        """The state the model starts from (its equilibrium)."""
+        return model_for(p).initial_state()
+
+    def derivatives(x: ArrayLike, u: ArrayLike, p: Any) -> Array:
+        """dx/dt for state ``x`` and input ``u`` (order of INPUT_NAMES)."""
+        return model_for(p).derivatives(x, u)
+
+    def outputs(x: ArrayLike, u: ArrayLike, p: Any) -> Array:
+        """Outputs in the order of OUTPUT_NAMES."""
+        return model_for(p).outputs(x, u)
+
+    def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: Any) -> Array:
+        """Advance ``x`` by ``h`` with the input linear from ``u0`` to ``u1``."""
+        return model_for(p).step(x, u0, u1, h)
+
+    return model_for, initial_state, derivatives, outputs, step
 
 
-@lru_cache(maxsize=16)
-def _cached_model(p: PassengerParams) -> PassengerModel:
-    return PassengerModel(p)
-
-
-def model_for(p: PassengerParams) -> PassengerModel:
-    """The (cached) :class:`PassengerModel` of ``p``; validates ``p`` on first use."""
-    global _last_params, _last_model
-    # Identity fast path: hashing the 45-field dataclass would cost more than a step.
-    if p is _last_params and _last_model is not None:
-        return _last_model
-    model = _cached_model(p)
-    _last_params, _last_model = p, model
-    return model
-
-
-def initial_state(p: PassengerParams) -> Array:
-    """Static equilibrium under 1 g (all zeros: q is the deflection from it)."""
-    return model_for(p).initial_state()
-
-
-def derivatives(x: ArrayLike, u: ArrayLike, p: PassengerParams) -> Array:
-    """dx/dt for state ``x`` and input ``u`` (order of INPUT_NAMES)."""
-    return model_for(p).derivatives(x, u)
-
-
-def outputs(x: ArrayLike, u: ArrayLike, p: PassengerParams) -> Array:
-    """Outputs in the order of OUTPUT_NAMES."""
-    return model_for(p).outputs(x, u)
-
-
-def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: PassengerParams) -> Array:
-    """Advance ``x`` by ``h`` with the input linear from ``u0`` to ``u1`` (exact, any h)."""
-    return model_for(p).step(x, u0, u1, h)
+model_for, initial_state, derivatives, outputs, step = contract_functions(PassengerModel)
 
 
 def rest_input() -> Array:

@@ -44,7 +44,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from passenger_fmu.core import foh_discretize
+from passenger_fmu.core import contract_functions, foh_discretize
 from passenger_rigid.core import (
     INPUT_NAMES,
     OUTPUT_NAMES,
@@ -52,7 +52,6 @@ from passenger_rigid.core import (
     U_AY,
     U_ROLL,
     RigidParams,
-    contract_functions,
     parameter,
     rolled_head_outputs,
 )

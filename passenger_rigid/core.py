@@ -36,19 +36,20 @@ Shared with the passengers whose body is this rigid passenger (``passenger_headr
 ``passenger_driver``): the port names and units, the body parameters (:class:`RigidParams`,
 which their parameter classes extend), the body-axes head force and seat reactions
 (:func:`body_terms`), the outputs of a head rolled about its centre
-(:func:`rolled_head_outputs`) and the module-level functions of the contract
-(:func:`contract_functions`).
+(:func:`rolled_head_outputs`). The module-level functions of the contract come from
+:func:`passenger_fmu.core.contract_functions`, as for every passenger.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from passenger_fmu.core import contract_functions
 
 Array = NDArray[np.float64]
 
@@ -201,38 +202,6 @@ class RigidModel:
 
 
 # -- module-level functions of the contract (docs/architecture.md) -----------------------
-def contract_functions(model_type: Callable[[Any], Any], size: int = 16) -> tuple[Callable, ...]:
-    """(model_for, initial_state, derivatives, outputs, step) of a core whose model class is
-    ``model_type``: ``model_for(p)`` builds (and so validates) the model of ``p`` on first use
-    and keeps those of up to ``size`` parameter sets (with what they cache, such as the
-    discretisation of a step size); the others call that model."""
-    models: dict[Any, Any] = {}
-
-    def model_for(p: Any) -> Any:
-        model = models.get(p)
-        if model is None:
-            if len(models) >= size:
-                models.clear()
-            model = models[p] = model_type(p)
-        return model
-
-    def initial_state(p: Any) -> Array:
-        return model_for(p).initial_state()
-
-    def derivatives(x: ArrayLike, u: ArrayLike, p: Any) -> Array:
-        return model_for(p).derivatives(x, u)
-
-    def outputs(x: ArrayLike, u: ArrayLike, p: Any) -> Array:
-        """Outputs in the order of OUTPUT_NAMES."""
-        return model_for(p).outputs(x, u)
-
-    def step(x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float, p: Any) -> Array:
-        """Advance ``x`` by ``h`` with the input linear from ``u0`` to ``u1``."""
-        return model_for(p).step(x, u0, u1, h)
-
-    return model_for, initial_state, derivatives, outputs, step
-
-
 model_for, initial_state, derivatives, outputs, step = contract_functions(RigidModel)
 
 
