@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from orchestrator.fmu_build import ensure_fmus
-from orchestrator.master import run_scenario
-from orchestrator.scenario import load
+from orchestrator.build.fmu_build import ensure_fmus
+from orchestrator.cosim.master import run_scenario
+from orchestrator.inputs.scenario import load
 
 
 def main() -> None:

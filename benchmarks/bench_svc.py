@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from orchestrator.fmu_build import ensure_fmus
-from orchestrator.head_motion import SVC_INPUTS, drive_fmu
+from orchestrator.analysis.head_motion import SVC_INPUTS, drive_fmu
+from orchestrator.build.fmu_build import ensure_fmus
 from svc_fmu import IN1
 from svc_fmu.integrator import SVCStepper
 

@@ -15,8 +15,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from orchestrator.fmu_build import ensure_fmus
-from orchestrator.sweep import run_sweep
+from orchestrator.build.fmu_build import ensure_fmus
+from orchestrator.studies.sweep import run_sweep
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "case2-2.toml"
 

@@ -9,7 +9,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .errors import SimulationError, UserError
+from orchestrator.errors import SimulationError, UserError
 
 
 def _seconds(flag: str, example: str) -> Callable[[str], float]:
@@ -42,7 +42,7 @@ RESULT_FILES = ("summary.json", "ride.png", "ride_zoom.png")
 
 
 def _cmd_build(args: argparse.Namespace) -> int:
-    from . import fmu_build
+    from orchestrator.build import fmu_build
 
     out = Path(args.out) if args.out else fmu_build.default_fmu_dir()
     for path in fmu_build.build_all(out, only_stale=args.if_stale):
@@ -59,8 +59,9 @@ def _cmd_build(args: argparse.Namespace) -> int:
 
 
 def _cmd_msi(args: argparse.Namespace) -> int:
-    from . import fmu_build, head_motion, iso2631, plots
-    from .output_paths import check_output_dir
+    from orchestrator.analysis import head_motion, iso2631, plots
+    from orchestrator.build import fmu_build
+    from orchestrator.exports.output_paths import check_output_dir
 
     out = check_output_dir(Path(args.out), "--out", ("msi.csv", "summary.json", "msi.png"))
     df = head_motion.read_head_motion(Path(args.csv))
@@ -90,16 +91,16 @@ def _cmd_msi(args: argparse.Namespace) -> int:
 
 
 def _fmu_dir(args: argparse.Namespace) -> Path:
-    from . import fmu_build
+    from orchestrator.build import fmu_build
 
     return Path(args.fmus) if getattr(args, "fmus", None) else fmu_build.default_fmu_dir()
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .master import run_scenario
-    from .output_paths import check_output_dir, write_or_rescue
-    from .results import print_summary, write_result
-    from .scenario import load
+    from orchestrator.cosim.master import run_scenario
+    from orchestrator.exports.output_paths import check_output_dir, write_or_rescue
+    from orchestrator.exports.results import print_summary, write_result
+    from orchestrator.inputs.scenario import load
 
     scenario = load(args.scenario)
     changes = {k: v for k, v in (("duration", args.duration), ("step", args.step))
@@ -122,7 +123,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("out") / scenario.name
     check_output_dir(out, "--out", (f"timeseries.{args.format}", *RESULT_FILES))
     if args.reference:
-        from .reference import run_reference
+        from orchestrator.analysis.reference import run_reference
 
         result = run_reference(scenario)
     else:
@@ -135,13 +136,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from . import reproduce
-    from .output_paths import check_output_dir
+    from orchestrator.exports.output_paths import check_output_dir
+    from orchestrator.studies import reproduce
 
     out = check_output_dir(Path(args.out) if args.out else Path("out") / args.what, "--out")
     if args.what == "bond":
-        from .convergence import bond
-        from .scenario import load
+        from orchestrator.inputs.scenario import load
+        from orchestrator.studies.convergence import bond
 
         s = load(reproduce.scenario_path("CASE2-2"))
         s = s.replace(duration=args.duration or 60.0, **({"step": args.step} if args.step
@@ -171,12 +172,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_convergence(args: argparse.Namespace) -> int:
-    from .convergence import STEPS, convergence, markdown
-    from .scenario import load
+    from orchestrator.inputs.scenario import load
+    from orchestrator.studies.convergence import STEPS, convergence, markdown
 
     scenario = load(args.scenario).replace(duration=args.duration)
     out = Path(args.out) if args.out else Path("out") / f"convergence_{scenario.name}"
-    from .output_paths import check_output_dir
+    from orchestrator.exports.output_paths import check_output_dir
 
     check_output_dir(out, "--out")
     steps = tuple(args.steps) if args.steps else STEPS
@@ -187,7 +188,7 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
 
 
 def _cmd_check_fmu(args: argparse.Namespace) -> int:
-    from .port_check import check_fmu
+    from orchestrator.cosim.port_check import check_fmu
 
     report = check_fmu(Path(args.fmu), args.role)
     print(report.text())
@@ -272,19 +273,19 @@ _EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
 
 
 def _register_export_ssp(sub: argparse._SubParsersAction) -> None:
-    from .ssp import register
+    from orchestrator.exports.ssp import register
 
     register(sub)
 
 
 def _register_container(sub: argparse._SubParsersAction) -> None:
-    from .container import register
+    from orchestrator.exports.container import register
 
     register(sub)
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from .sweep import run_sweep
+    from orchestrator.studies.sweep import run_sweep
 
     run = run_sweep(args.sweep, Path(args.out) if args.out else None, args.scheduler,
                     args.workers, Path(args.fmus) if args.fmus else None)
@@ -296,7 +297,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep_report(args: argparse.Namespace) -> int:
-    from .sweep import report
+    from orchestrator.studies.sweep import report
 
     _, paths = report(Path(args.dir))
     print(f"wrote {', '.join(str(p) for p in paths)}")
@@ -320,7 +321,7 @@ def _register_sweep(sub: argparse._SubParsersAction) -> None:
 
 
 def _register_controller_tools(sub: argparse._SubParsersAction) -> None:
-    from . import compare, optimize
+    from orchestrator.studies import compare, optimize
 
     compare.register(sub)
     optimize.register(sub)

@@ -1,7 +1,8 @@
 """FMU variable tables of the passenger port, shared by the adapters of every passenger FMU
 (the 12-DOF passenger here and the alternative passengers). The port's names in order are
-:data:`passenger_fmu.seat_motion.SEAT_PORT` (inputs) and the passengers' ``OUTPUT_NAMES``; the
-connection table and the role contract the checker enforces are in ``orchestrator.connections``.
+:data:`passenger_fmu.seat_motion.SEAT_PORT` (inputs) and the passengers' ``OUTPUT_NAMES``;
+the connection table and the role contract the checker enforces are in
+``orchestrator.cosim.connections``.
 
 The seat-port inputs with their units and descriptions and the descriptions of the head-port
 and seat-reaction outputs are written once here; a slave adds only what its model changes (an

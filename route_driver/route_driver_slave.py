@@ -72,7 +72,7 @@ class Driver(CoreSlave):
             "route", start="", causality=Fmi2Causality.parameter,
             variability=Fmi2Variability.fixed, description=self.STRINGS[0].description))
 
-    # Defined here, not inherited: see passenger_rigid.body_slave on pythonfmu's loader.
+    # Defined here, not inherited: see passengers.rigid.body_slave on pythonfmu's loader.
     def make_params(self, values: dict[str, float]) -> DriverParams:
         return DriverParams(**values).validate()
 

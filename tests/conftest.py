@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator import fmu_build
+from orchestrator.build import fmu_build
 
 
 @pytest.fixture(scope="session")

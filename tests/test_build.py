@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from orchestrator import fmu_build
+from orchestrator.build import fmu_build
 
 
 def shipped(fmu_dir: Path) -> list[Path]:

@@ -1,5 +1,5 @@
 """The FMUs in a C host: the Reference-FMUs simulator ``fmusim`` (no Python inside; the FMU
-binary starts its own interpreter, environment from orchestrator.c_host), and many
+binary starts its own interpreter, environment from orchestrator.cosim.c_host), and many
 instantiate/step/free cycles in one FMPy process.
 
 ``fmusim`` is ``$MSCOSIM_FMUSIM``, else ``fmusim`` on PATH, else the copy CI places beside the
@@ -20,7 +20,7 @@ import pandas as pd
 import pytest
 from fmpy import simulate_fmu
 
-from orchestrator import c_host
+from orchestrator.cosim import c_host
 
 ROOT = Path(__file__).resolve().parent.parent
 CI_FMUSIM = ROOT.parent / "shared" / "tools" / "fmusim"  # where CI puts it

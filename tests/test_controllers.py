@@ -9,16 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controller_common.actuator import ActuatorLimits, actuator_step
-from controller_common.core import U
-from controller_common.ports import INPUT_NAMES
-from controller_tilting_seat.core import TiltingSeatParams, tilt_demand
-from orchestrator import connections as conn
-from orchestrator.controller import VEHICLE_LIMITS, tilt_seat_port
+from controllers.common.actuator import ActuatorLimits, actuator_step
+from controllers.common.core import U
+from controllers.common.ports import INPUT_NAMES
+from controllers.tilting_seat.core import TiltingSeatParams, tilt_demand
+from orchestrator.cosim import connections as conn
+from orchestrator.cosim.controller import VEHICLE_LIMITS, tilt_seat_port
+from orchestrator.cosim.master import run_scenario
+from orchestrator.cosim.port_check import check_fmu
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.port_check import check_fmu
-from orchestrator.scenario import from_dict, load
+from orchestrator.inputs.scenario import from_dict, load
 from vehicle_fmu.params import VehicleParams
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -177,7 +177,7 @@ def test_tilting_into_the_curve_lowers_msi_against_passive(tilt_rides, c):
 NAN_CORE = """
 import math
 import numpy as np
-from controller_common.core import command_outputs
+from controllers.common.core import command_outputs
 
 
 class NanModel:
@@ -194,7 +194,7 @@ class NanModel:
         return y
 """
 NAN_SLAVE = """
-from controller_common.slave_tables import INPUTS, OUTPUTS
+from controllers.common.slave_tables import INPUTS, OUTPUTS
 from fmi_slave.core_slave import CoreSlave
 from nan_controller.core import NanModel
 
@@ -214,7 +214,7 @@ class NanController(CoreSlave):
 
 
 def test_nan_command_stops_the_ride_naming_the_controller_and_keeps_rows(fmu_dir, tmp_path):
-    from orchestrator.fmu_build import FmuSpec, build_fmu
+    from orchestrator.build.fmu_build import FmuSpec, build_fmu
 
     pkg = tmp_path / "nan_controller"
     pkg.mkdir()
@@ -222,7 +222,7 @@ def test_nan_command_stops_the_ride_naming_the_controller_and_keeps_rows(fmu_dir
     (pkg / "core.py").write_text(NAN_CORE)
     (pkg / "nan_controller_slave.py").write_text(NAN_SLAVE)
     fmu = build_fmu(FmuSpec("NanController", "nan_controller", "nan_controller_slave.py", 0.05,
-                            10.0, extra_packages=("controller_common",), source_dir=str(pkg)),
+                            10.0, extra_packages=("controllers.common",), source_dir=str(pkg)),
                     tmp_path)
     assert check_fmu(fmu, "controller").ok
     r = run_scenario(case(5.0, controller_fmu=str(fmu)), fmu_dir, build=False)
@@ -242,7 +242,7 @@ def test_commands_over_the_cars_limit_are_clipped_and_reported(fmu_dir):
 
 
 def test_optimize_finds_the_fine_scan_optimum(fmu_dir, tmp_path):
-    from orchestrator.optimize import optimize
+    from orchestrator.studies.optimize import optimize
 
     s = case(10.0)
     fmu = fmu_dir / "TiltingSeatController.fmu"
@@ -263,7 +263,7 @@ def test_optimize_finds_the_fine_scan_optimum(fmu_dir, tmp_path):
 
 
 def test_optimize_refuses_bad_arguments_before_any_ride(fmu_dir, tmp_path):
-    from orchestrator.optimize import optimize, parse_constraints, parse_vary
+    from orchestrator.studies.optimize import optimize, parse_constraints, parse_vary
 
     with pytest.raises(UserError, match="NAME=LO:HI"):
         parse_vary(["k_roll=5"])
@@ -280,7 +280,7 @@ def test_optimize_refuses_bad_arguments_before_any_ride(fmu_dir, tmp_path):
 
 
 def test_compare_puts_rides_side_by_side(fmu_dir, tmp_path):
-    from orchestrator.compare import compare
+    from orchestrator.studies.compare import compare
 
     scenarios = [ROOT / "scenarios" / "controllers" / f"case2-2-{n}.toml"
                  for n in ("passive", "tilt-1.0")]

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from orchestrator.cosim.master import run_scenario
+from orchestrator.cosim.port_check import check_fmu
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.port_check import check_fmu
-from orchestrator.scenario import from_dict, load
+from orchestrator.inputs.scenario import from_dict, load
 from route_driver.core import DriverModel, DriverParams, RouteTable, project
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -129,8 +129,8 @@ def test_shipped_rides_tracking_error_below_0_3_m(path, fmu_dir):
 
 
 def test_route_scenarios_refuse_the_reference_and_the_exports(tmp_path):
-    from orchestrator.reference import run_reference
-    from orchestrator.ssp import export_ssp
+    from orchestrator.analysis.reference import run_reference
+    from orchestrator.exports.ssp import export_ssp
 
     s = _straight(30.0)
     with pytest.raises(UserError, match="no driver"):

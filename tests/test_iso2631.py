@@ -13,12 +13,12 @@ import pandas as pd
 import pytest
 from scipy import signal
 
-from orchestrator import iso2631 as iso
+from orchestrator.analysis import iso2631 as iso
 from orchestrator.cli import main
+from orchestrator.cosim.master import run_scenario
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.reproduce import scenario_path
-from orchestrator.scenario import load
+from orchestrator.inputs.scenario import load
+from orchestrator.studies.reproduce import scenario_path
 
 G = 9.81
 HEAD_KEYS = ("msdv_x", "msdv_y", "msdv_z", "msi_iso")

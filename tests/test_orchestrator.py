@@ -14,11 +14,12 @@ import zipfile
 import numpy as np
 import pytest
 
-from orchestrator import connections, reproduce
 from orchestrator.cli import main
+from orchestrator.cosim import connections
+from orchestrator.cosim.master import JACOBI, run_scenario
 from orchestrator.errors import UserError
-from orchestrator.master import JACOBI, run_scenario
-from orchestrator.scenario import from_dict, load
+from orchestrator.inputs.scenario import from_dict, load
+from orchestrator.studies import reproduce
 
 CASE22 = "scenarios/case2-2.toml"
 
@@ -179,7 +180,7 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path, fmu_dir):
 
 
 def test_an_fmu_failure_mid_ride_keeps_the_rows_before_it(fmu_dir, monkeypatch):
-    from orchestrator import scenario as scenario_module
+    from orchestrator.inputs import scenario as scenario_module
 
     good = scenario_module.Steering.signal
 

@@ -95,7 +95,7 @@ def _cornering_input(acc: float, freq: float | None, kappa: float, speed: float 
 
 # -- contract --------------------------------------------------------------------------------
 def test_names_follow_the_interface_contract():
-    from orchestrator.connections import ROLE_PORTS, VEHICLE_TO_PASSENGER
+    from orchestrator.cosim.connections import ROLE_PORTS, VEHICLE_TO_PASSENGER
 
     assert INPUT_NAMES == ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate",
                            "roll_acc", "yaw_rate", "seat_ax", "pitch", "pitch_rate",

@@ -7,9 +7,9 @@ import pytest
 from scipy.integrate import solve_ivp
 from test_passenger_core import _cornering_input
 
+from orchestrator.analysis.head_motion import drive_fmu
+from orchestrator.build.fmu_build import ensure_fmus
 from orchestrator.errors import UserError
-from orchestrator.fmu_build import ensure_fmus
-from orchestrator.head_motion import drive_fmu
 from passenger_fmu import INPUT_NAMES, OUTPUT_NAMES, default_params, derivatives, outputs
 from passenger_fmu import initial_state as p_initial_state
 from passenger_fmu import step as p_step

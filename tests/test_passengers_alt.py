@@ -12,24 +12,24 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import passenger_driver
-import passenger_headroll
-import passenger_rigid
+import passengers.driver
+import passengers.headroll
+import passengers.rigid
+from orchestrator.analysis.head_motion import drive_fmu
+from orchestrator.build.script_build import build_script
+from orchestrator.cosim.master import run_scenario
+from orchestrator.cosim.port_check import check_fmu
 from orchestrator.errors import SimulationError, UserError
-from orchestrator.head_motion import drive_fmu
-from orchestrator.master import run_scenario
-from orchestrator.port_check import check_fmu
-from orchestrator.scenario import load
-from orchestrator.script_build import build_script
-from passenger_headroll.fit import fit
-from passenger_rigid.core import defaults_from_12dof
+from orchestrator.inputs.scenario import load
+from passengers.headroll.fit import fit
+from passengers.rigid.core import defaults_from_12dof
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE22 = ROOT / "scenarios" / "case2-2.toml"
 ALT = ("PassengerRigid", "PassengerHeadRoll", "PassengerDriver")
-CORES = {"PassengerRigid": (passenger_rigid, passenger_rigid.RigidParams),
-         "PassengerHeadRoll": (passenger_headroll, passenger_headroll.HeadRollParams),
-         "PassengerDriver": (passenger_driver, passenger_driver.DriverParams)}
+CORES = {"PassengerRigid": (passengers.rigid, passengers.rigid.RigidParams),
+         "PassengerHeadRoll": (passengers.headroll, passengers.headroll.HeadRollParams),
+         "PassengerDriver": (passengers.driver, passengers.driver.DriverParams)}
 
 
 def case22(name: str, duration: float = 300.0):
@@ -65,7 +65,7 @@ def test_passes_the_port_check_and_fmpy_validate(fmu_dir, name):
 @pytest.mark.parametrize("name", ALT)
 def test_core_declares_the_passenger_port(name):
     module, params = CORES[name]
-    from orchestrator.connections import ROLE_PORTS
+    from orchestrator.cosim.connections import ROLE_PORTS
 
     ports = ROLE_PORTS["passenger"]
     assert module.INPUT_NAMES == tuple(n for n, c, _ in ports if c == "input")
@@ -125,8 +125,8 @@ def test_swapping_passengers_in_one_process_matches_a_fresh_process(fmu_dir, tmp
     assert np.array_equal(first.to_numpy(), again.to_numpy())
     out = tmp_path / "fresh.npy"
     code = ("import sys, numpy as np\n"
-            "from orchestrator.master import run_scenario\n"
-            "from orchestrator.scenario import load\n"
+            "from orchestrator.cosim.master import run_scenario\n"
+            "from orchestrator.inputs.scenario import load\n"
             f"s = load({str(CASE22)!r}).replace(duration=60.0, "
             "passenger_fmu='PassengerHeadRoll.fmu')\n"
             f"np.save({str(out)!r}, run_scenario(s, {str(fmu_dir)!r}, build=False).df"
@@ -225,16 +225,16 @@ def test_unphysical_parameters_are_refused_by_name(fmu_dir, name):
 
 def test_model_specific_parameters_are_checked():
     with pytest.raises(ValueError, match="tau"):
-        passenger_driver.DriverParams(tau=0.0).validate()
+        passengers.driver.DriverParams(tau=0.0).validate()
     with pytest.raises(ValueError, match="gain"):
-        passenger_driver.DriverParams(gain=-1.0).validate()
+        passengers.driver.DriverParams(gain=-1.0).validate()
     with pytest.raises(ValueError, match="pitch_tau"):
-        passenger_driver.DriverParams(pitch_tau=-0.1).validate()
+        passengers.driver.DriverParams(pitch_tau=-0.1).validate()
     with pytest.raises(ValueError, match="pitch_gain"):
-        passenger_driver.DriverParams(pitch_gain=3.0).validate()
+        passengers.driver.DriverParams(pitch_gain=3.0).validate()
     for field, bad in (("omega_n", 0.0), ("zeta", -0.1), ("K", 1.0)):
         with pytest.raises(ValueError, match=field):
-            passenger_headroll.HeadRollParams(**{field: bad}).validate()
+            passengers.headroll.HeadRollParams(**{field: bad}).validate()
 
 
 @pytest.mark.parametrize("name", ALT)
@@ -249,7 +249,7 @@ def test_nan_input_is_refused_with_the_rows_computed_so_far(fmu_dir, name):
 
 def test_driver_gain_and_lag_are_settable(fmu_dir):
     t = np.arange(501) * 0.02
-    u = {n: np.zeros_like(t) for n in passenger_driver.INPUT_NAMES}
+    u = {n: np.zeros_like(t) for n in passengers.driver.INPUT_NAMES}
     u["seat_ay"] = np.full_like(t, 9.81)  # 45 deg gravito-inertial tilt
     df = drive_fmu(fmu_dir / "PassengerDriver.fmu", t, u, ("head_roll_rel", "head_fy"),
                    {"gain": 0.5, "tau": 0.1})
@@ -261,7 +261,7 @@ def test_driver_gain_and_lag_are_settable(fmu_dir):
 
 def test_driver_pitches_the_head_back_when_braking(fmu_dir):
     t = np.arange(501) * 0.02
-    u = {n: np.zeros_like(t) for n in passenger_driver.INPUT_NAMES}
+    u = {n: np.zeros_like(t) for n in passengers.driver.INPUT_NAMES}
     u["seat_ax"] = np.full_like(t, -3.5)  # braking, ISO 15622's strongest automatic
     outs = ("head_pitch", "head_fx", "head_fz", "head_roll_rel", "head_wy")
     df = drive_fmu(fmu_dir / "PassengerDriver.fmu", t, u, outs)
@@ -407,15 +407,15 @@ def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port(name):
 # -- defaults and their provenance ----------------------------------------------------------
 def test_head_roll_defaults_are_the_fit_to_the_12dof_passenger():
     result = fit()
-    p = passenger_headroll.HeadRollParams()
+    p = passengers.headroll.HeadRollParams()
     for name in ("K", "omega_n", "zeta"):
         assert getattr(p, name) == pytest.approx(result[name], rel=1e-6), name
 
 
 def test_body_defaults_are_the_12dof_occupant_lumped():
     lumped = defaults_from_12dof()
-    for params in (passenger_rigid.RigidParams, passenger_headroll.HeadRollParams,
-                   passenger_driver.DriverParams):
+    for params in (passengers.rigid.RigidParams, passengers.headroll.HeadRollParams,
+                   passengers.driver.DriverParams):
         p = params()
         for name, value in lumped.items():
             assert getattr(p, name) == pytest.approx(value, rel=1e-9), (params, name)

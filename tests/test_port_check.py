@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 from orchestrator.cli import main as cli_main
+from orchestrator.cosim.master import run_scenario
+from orchestrator.cosim.port_check import check_fmu, check_role
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.port_check import check_fmu, check_role
-from orchestrator.scenario import load
+from orchestrator.inputs.scenario import load
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "docs" / "examples" / "passenger_example.py"
@@ -116,7 +116,7 @@ def test_the_vehicle_offers_the_fore_aft_and_pitch_outputs(fmu_dir, tmp_path):
     path = fmu_dir / "Vehicle.fmu"
     report = check_fmu(path, "vehicle")
     assert report.ok, report.text()
-    from orchestrator.connections import ROLE_PORTS, VEHICLE_TO_PASSENGER
+    from orchestrator.cosim.connections import ROLE_PORTS, VEHICLE_TO_PASSENGER
 
     offered = {n for n, c, _ in ROLE_PORTS["vehicle"] if c == "output"}
     assert {"seat_ax", "pitch", "pitch_rate", "pitch_acc", "speed", "long_acc"} <= offered

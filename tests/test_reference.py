@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
+from orchestrator.analysis.reference import run_reference
 from orchestrator.cli import main
-from orchestrator.convergence import bond, convergence, rms_error
-from orchestrator.master import run_scenario
-from orchestrator.reference import run_reference
-from orchestrator.scenario import load
+from orchestrator.cosim.master import run_scenario
+from orchestrator.inputs.scenario import load
+from orchestrator.studies.convergence import bond, convergence, rms_error
 
 CASE22 = "scenarios/case2-2.toml"
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from orchestrator.errors import UserError
-from orchestrator.scenario import from_dict
+from orchestrator.inputs.scenario import from_dict
 from routes.geometry import clothoid
 from routes.readers import RouteError, read_csv, read_gpx, read_segments, read_xodr
 from routes.speed_policy import comfort_profile, table_profile
@@ -244,7 +244,7 @@ def test_scenario_route_errors_are_user_errors(tmp_path):
 def test_route_plots_are_written_for_a_route_ride(tmp_path):
     import pandas as pd
 
-    from orchestrator import plots
+    from orchestrator.analysis import plots
 
     t = np.linspace(0.0, 10.0, 101)
     df = pd.DataFrame({"time": t, "x": 10 * t, "y": 0.1 * t**2, "lat_acc": 0.2 + 0 * t,

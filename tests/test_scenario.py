@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from orchestrator.cosim.master import run_scenario
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.scenario import Steering, from_dict, load
+from orchestrator.inputs.scenario import Steering, from_dict, load
 
 T = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 3.0])
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from orchestrator.cosim.master import run_scenario
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.scenario import from_dict
-from orchestrator.speed_profile import (
+from orchestrator.inputs.scenario import from_dict
+from orchestrator.inputs.speed_profile import (
     CYCLES_DIR,
     WLTC_PHASES,
     SpeedProfile,
@@ -123,7 +123,7 @@ def test_svc_sees_fore_aft_as_it_sees_lateral_motion(fmu_dir: Path) -> None:
     """The same 1 m/s^2, 0.2 Hz sine at the rigid passenger's seat, fore-aft or lateral, with
     no rotation: the head specific force differs only in its axis, and the 6-DOF SVC is
     isotropic at omega = 0, so the MSI is the same (through both FMUs)."""
-    from orchestrator.head_motion import drive_fmu
+    from orchestrator.analysis.head_motion import drive_fmu
 
     t = np.arange(0.0, 600.0 + 1e-9, 0.05)
     sine = np.sin(2 * math.pi * 0.2 * t)

@@ -17,9 +17,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from orchestrator import container, ssp
-from orchestrator.master import JACOBI, run_scenario
-from orchestrator.scenario import load
+from orchestrator.cosim.master import JACOBI, run_scenario
+from orchestrator.exports import container, ssp
+from orchestrator.inputs.scenario import load
 
 ROOT = Path(__file__).resolve().parent.parent
 DURATION = 10.0

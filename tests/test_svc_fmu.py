@@ -7,8 +7,8 @@ import pytest
 from test_svc_core import car_like, ride
 
 import svc_fmu
+from orchestrator.analysis.head_motion import SVC_INPUTS, drive_fmu
 from orchestrator.errors import SimulationError, UserError
-from orchestrator.head_motion import SVC_INPUTS, drive_fmu
 from svc_fmu import equations as eq
 from svc_fmu.integrator import SVCStepper
 

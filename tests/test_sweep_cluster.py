@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 
 from orchestrator.cli import main
-from orchestrator.sweep import run_sweep
-from orchestrator.sweep_engine import Engine
-from orchestrator.sweep_results import RUN_COLUMNS, read_rows
+from orchestrator.studies.sweep import run_sweep
+from orchestrator.studies.sweep_engine import Engine
+from orchestrator.studies.sweep_results import RUN_COLUMNS, read_rows
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 BIN = Path(sys.executable).parent

@@ -10,11 +10,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from orchestrator.cosim.master import run_scenario
 from orchestrator.errors import UserError
-from orchestrator.master import run_scenario
-from orchestrator.sweep import run_sweep
-from orchestrator.sweep_engine import Engine, check_workers, local_versions
-from orchestrator.sweep_results import RUN_COLUMNS, read_rows
+from orchestrator.studies.sweep import run_sweep
+from orchestrator.studies.sweep_engine import Engine, check_workers, local_versions
+from orchestrator.studies.sweep_results import RUN_COLUMNS, read_rows
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 PI = math.pi
@@ -53,7 +53,7 @@ def test_a_grid_on_the_cluster_equals_single_rides_bit_for_bit(tmp_path, engine,
     assert len(table) == 6 and (table["status"] == "ok").all()
     assert list(table.columns[:4]) == ["index", "ride", "vehicle.speed_kmh",
                                        "steering.amplitude_deg"]
-    from orchestrator.scenario import load
+    from orchestrator.inputs.scenario import load
 
     base = load(SCENARIOS / "case2-2.toml")
     for _, row in table.iterrows():

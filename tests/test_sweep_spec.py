@@ -9,7 +9,7 @@ import pytest
 
 from orchestrator.cli import main
 from orchestrator.errors import UserError
-from orchestrator.sweep_spec import read_sweep, resolve, ride_key
+from orchestrator.studies.sweep_spec import read_sweep, resolve, ride_key
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from orchestrator.analysis.head_motion import drive_fmu
+from orchestrator.build.fmu_build import ensure_fmus
 from orchestrator.errors import SimulationError, UserError
-from orchestrator.fmu_build import ensure_fmus
-from orchestrator.head_motion import drive_fmu
 from vehicle_fmu import OUTPUT_NAMES, VehicleModel, VehicleParams
 
 

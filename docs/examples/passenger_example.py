@@ -12,7 +12,7 @@ It shows the three parts every passenger FMU of the project has:
    ``outputs(x, u)``, in the order of ``INPUT_NAMES`` / ``OUTPUT_NAMES``;
 2. the passenger port of docs/fmus.md: all 12 seat-port inputs declared (even those not
    used), the 13 head-port and seat-reaction outputs, with the units of
-   ``orchestrator.connections.ROLE_PORTS["passenger"]``;
+   ``orchestrator.cosim.connections.ROLE_PORTS["passenger"]``;
 3. a thin slave (``PassengerExample``) deriving from ``fmi_slave.core_slave.CoreSlave``: tables
    of ``Var`` (name, unit, description, start) and ``make_params`` / ``make_model``. The base
    registers the variables, validates the parameters at the end of initialisation, holds the
@@ -20,7 +20,7 @@ It shows the three parts every passenger FMU of the project has:
 
 Build and check (from the checkout's root):
 
-    python -m orchestrator.script_build docs/examples/passenger_example.py --out fmus
+    python -m orchestrator.build.script_build docs/examples/passenger_example.py --out fmus
     fmpy validate fmus/PassengerExample.fmu
     mscosim check-fmu fmus/PassengerExample.fmu --role passenger
     mscosim run scenarios/zamzuri.toml --passenger fmus/PassengerExample.fmu

@@ -14,8 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from orchestrator.fmu_build import ensure_fmus  # noqa: E402
-from orchestrator.head_motion import drive_fmu  # noqa: E402
+from orchestrator.analysis.head_motion import drive_fmu  # noqa: E402
+from orchestrator.build.fmu_build import ensure_fmus  # noqa: E402
 
 
 def main(out: Path = Path("docs/vehicle_case2-2.png")) -> None:

@@ -1,0 +1,2 @@
+"""Building the project's FMUs (pythonfmu) and users' script FMUs.
+"""

@@ -1,0 +1,95 @@
+"""The connection table of the co-simulation: which output feeds which input.
+
+Port names are those of docs/fmus.md (the passenger FMUs' variable tables are in
+``passenger_fmu.ports``); the wiring mirrors the seed's Simulink diagram (Fig. 14): vehicle ->
+passenger -> SVC, and for the two-way ("normal bond") coupling the passenger's seat reactions
+back into the vehicle. The seat port carries the fore-aft and pitch motion too (seat_ax,
+pitch, pitch_rate, pitch_acc), which the seed's constant-speed car does not have.
+"""
+
+from __future__ import annotations
+
+from controllers.common.ports import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
+
+#: The three roles, upstream first (the Gauss-Seidel order).
+ROLES: tuple[str, ...] = ("vehicle", "passenger", "svc")
+
+#: (source output, destination input) of each link.
+VEHICLE_TO_PASSENGER: tuple[tuple[str, str], ...] = tuple(
+    (name, name) for name in ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate",
+                              "roll_acc", "yaw_rate", "seat_ax", "pitch", "pitch_rate",
+                              "pitch_acc")
+)
+PASSENGER_TO_SVC: tuple[tuple[str, str], ...] = (
+    ("head_fx", "f_x"), ("head_fy", "f_y"), ("head_fz", "f_z"),
+    ("head_wx", "omega_x"), ("head_wy", "omega_y"), ("head_wz", "omega_z"),
+)
+PASSENGER_TO_VEHICLE: tuple[tuple[str, str], ...] = (
+    ("seat_force_y", "ext_force_y"), ("seat_force_z", "ext_force_z"),
+    ("seat_moment_x", "ext_moment_x"),
+)
+#: Route driver (a scenario with a [route]): the vehicle's pose in, the commands out. The
+#: master sends ax_cmd only to a vehicle that has that input.
+VEHICLE_TO_DRIVER: tuple[tuple[str, str], ...] = tuple(
+    (name, name) for name in ("x", "y", "yaw", "speed", "yaw_rate"))
+DRIVER_COMMANDS: tuple[tuple[str, str], ...] = (("steer", "steer"), ("ax_cmd", "ax_cmd"))
+#: String parameters a role needs (the driver's route table, docs/routes.md).
+ROLE_STRINGS: dict[str, tuple[str, ...]] = {"driver": ("route",)}
+
+#: The optional controller (docs/controllers.md): vehicle outputs in, by name, sampled one step
+#: before; its commands out. roll_moment_cmd goes to the vehicle, seat_tilt_cmd to the seat.
+VEHICLE_TO_CONTROLLER: tuple[tuple[str, str], ...] = tuple((n, n) for n in CONTROLLER_INPUTS)
+CONTROLLER_COMMANDS: tuple[str, ...] = tuple(CONTROLLER_OUTPUTS)
+
+#: The ports an FMU must have to play a role: (name, causality, unit).
+ROLE_PORTS: dict[str, tuple[tuple[str, str, str], ...]] = {
+    "vehicle": (
+        ("steer", "input", "rad"), ("ext_force_y", "input", "N"), ("ext_force_z", "input", "N"),
+        ("ext_moment_x", "input", "N.m"),
+        ("seat_vy", "output", "m/s"), ("seat_vz", "output", "m/s"),
+        ("seat_ay", "output", "m/s2"), ("seat_az", "output", "m/s2"),
+        ("roll", "output", "rad"), ("roll_rate", "output", "rad/s"),
+        ("roll_acc", "output", "rad/s2"), ("yaw_rate", "output", "rad/s"),
+        ("lat_acc", "output", "m/s2"), ("lat_vel", "output", "m/s"),
+        ("seat_ax", "output", "m/s2"), ("pitch", "output", "rad"),
+        ("pitch_rate", "output", "rad/s"), ("pitch_acc", "output", "rad/s2"),
+        ("speed", "output", "m/s"), ("long_acc", "output", "m/s2"),
+        ("initial_speed", "parameter", "m/s"), ("mu", "parameter", "1"),
+        ("seat_x", "parameter", "m"), ("seat_y", "parameter", "m"), ("seat_z", "parameter", "m"),
+    ),
+    "passenger": (
+        ("seat_vy", "input", "m/s"), ("seat_vz", "input", "m/s"),
+        ("seat_ay", "input", "m/s2"), ("seat_az", "input", "m/s2"),
+        ("roll", "input", "rad"), ("roll_rate", "input", "rad/s"),
+        ("roll_acc", "input", "rad/s2"), ("yaw_rate", "input", "rad/s"),
+        ("seat_ax", "input", "m/s2"), ("pitch", "input", "rad"),
+        ("pitch_rate", "input", "rad/s"), ("pitch_acc", "input", "rad/s2"),
+        ("head_fx", "output", "m/s2"), ("head_fy", "output", "m/s2"),
+        ("head_fz", "output", "m/s2"), ("head_wx", "output", "rad/s"),
+        ("head_wy", "output", "rad/s"), ("head_wz", "output", "rad/s"),
+        ("head_roll", "output", "rad"), ("head_pitch", "output", "rad"),
+        ("head_roll_rel", "output", "rad"), ("head_y_rel", "output", "m"),
+        ("seat_force_y", "output", "N"), ("seat_force_z", "output", "N"),
+        ("seat_moment_x", "output", "N.m"),
+    ),
+    "svc": (
+        ("f_x", "input", "m/s2"), ("f_y", "input", "m/s2"), ("f_z", "input", "m/s2"),
+        ("omega_x", "input", "rad/s"), ("omega_y", "input", "rad/s"),
+        ("omega_z", "input", "rad/s"), ("msi", "output", "%"), ("conflict", "output", "m/s2"),
+        *((name, "parameter", unit) for name, unit in (
+            ("K_a", "1"), ("K_omega", "1"), ("K_omegac", "1"), ("K_vc", "1/s"), ("K_ac", "1"),
+            ("tau_d", "s"), ("tau_a", "s"), ("tau", "s"), ("P", "%"), ("tau_I", "s"),
+            ("b", "m/s2"), ("n", "1"))),
+    ),
+    "driver": (
+        ("x", "input", "m"), ("y", "input", "m"), ("yaw", "input", "rad"),
+        ("speed", "input", "m/s"), ("yaw_rate", "input", "rad/s"),
+        ("steer", "output", "rad"), ("ax_cmd", "output", "m/s2"),
+        ("tracking_error", "output", "m"), ("station", "output", "m"),
+        ("speed_target", "output", "m/s"), ("reaction_delay", "parameter", "s"),
+    ),
+    "controller": (
+        *((name, "input", unit) for name, (unit, _) in CONTROLLER_INPUTS.items()),
+        *((name, "output", unit) for name, (unit, _) in CONTROLLER_OUTPUTS.items()),
+    ),
+}

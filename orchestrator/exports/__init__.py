@@ -1,0 +1,2 @@
+"""What leaves a run: result files, output-path checks, SSP archives and the container.
+"""

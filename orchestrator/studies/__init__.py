@@ -1,0 +1,3 @@
+"""Many rides: sweeps on Dask, sensitivity, optimisation, comparisons, paper reproductions and
+step-size convergence.
+"""

@@ -1,0 +1,97 @@
+"""``mscosim compare A.toml B.toml ...``: rides side by side, one table and one MSI plot.
+
+Each scenario runs as written (its [passenger] and [controller] tables decide the ride), so
+the passive car, each controller and the anticipating driver passenger compare on the same
+road when their scenarios differ only in those tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+COLUMNS: tuple[str, ...] = (
+    "msi_30min", "msi_60min", "msi_120min", "msi_final", "roll_amplitude_deg",
+    "head_fy_rms", "actuator_peak", "actuator_rms", "actuator_peak_rate",
+    "actuator_power_mean", "actuator_clipped_s",
+)
+"""Summary keys in the table (those a ride has; blank where it has none)."""
+
+
+def label(scenario: Any) -> str:
+    controller = Path(scenario.controller_fmu).stem if scenario.controller_fmu else "none"
+    params = ", ".join(f"{k}={v:g}" for k, v in scenario.controller.items())
+    return (f"{scenario.name}; {Path(scenario.passenger_fmu).stem}; {controller}"
+            + (f" ({params})" if params else ""))
+
+
+def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None) -> pd.DataFrame:
+    """Run each scenario, write compare.csv, compare.md and compare_msi.png into ``out``."""
+    import pandas as pd
+
+    from orchestrator.analysis.plots import plt
+    from orchestrator.cosim.master import run_scenario
+    from orchestrator.inputs.scenario import load
+
+    scenarios = [load(p) for p in paths]  # every file checked before the first ride
+    if duration:
+        scenarios = [s.replace(duration=duration) for s in scenarios]
+    rows, curves = [], {}
+    for s in scenarios:
+        result = run_scenario(s, fmu_dir, progress=True)
+        name = label(s)
+        curves[name] = result.df[["time", "msi"]]
+        row = {"ride": name, "duration_s": result.summary["simulated_s"],
+               "complete": result.complete}
+        row.update({k: result.summary.get(k) for k in COLUMNS})
+        if row["head_fy_rms"] is None and "head_fy" in result.df:  # rides without a controller
+            row["head_fy_rms"] = float((result.df["head_fy"] ** 2).mean() ** 0.5)
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "compare.csv", index=False)
+    (out / "compare.md").write_text(markdown(table) + "\n")
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for name, df in curves.items():
+        ax.plot(df["time"] / 60.0, df["msi"], label=name)
+    ax.set_xlabel("time (min)")
+    ax.set_ylabel("MSI (%)")
+    ax.legend(fontsize=7)
+    ax.grid(True, alpha=0.3)
+    fig.savefig(out / "compare_msi.png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return table
+
+
+def markdown(table: pd.DataFrame) -> str:
+    cols = [c for c in table.columns if table[c].notna().any()]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, row in table.iterrows():
+        cells = [f"{row[c]:.4g}" if isinstance(row[c], float) else
+                 ("" if row[c] is None else str(row[c])) for c in cols]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _cmd(args: argparse.Namespace) -> int:
+    from orchestrator.cli import _fmu_dir
+
+    out = Path(args.out)
+    table = compare([Path(p) for p in args.scenarios], _fmu_dir(args), out, args.duration)
+    print(markdown(table))
+    print(f"wrote {out / 'compare.csv'}, {out / 'compare.md'}, {out / 'compare_msi.png'}")
+    return 0 if table["complete"].all() else 3
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("compare", help="run scenarios and put their rides side by side "
+                       "(table and MSI plot)")
+    p.add_argument("scenarios", nargs="+", help="scenario files (TOML)")
+    p.add_argument("--duration", type=float, help="shorten every ride (s)")
+    p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
+    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.set_defaults(func=_cmd)

@@ -1,0 +1,204 @@
+"""``mscosim optimize``: tune a controller's parameters on a scenario with optuna (TPE).
+
+Every trial is one ride through :func:`ride` (serial, through ``run_scenario``; a sweep engine
+can replace that one function), every trial goes into ``trials.csv``, the study lives in
+``DIR/optuna.db`` (SQLite) so a second call with the same DIR resumes it, constraints are
+optuna's (a trial is feasible when every constraint value is <= 0), a convergence plot shows
+the objective of each trial and the best feasible so far, and the best point is re-run and
+reported in ``best.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from orchestrator.errors import UserError
+
+_CONSTRAINT = re.compile(r"^\s*([A-Za-z_][\w]*)\s*(<=|>=)\s*([-+0-9.eE]+)\s*$")
+
+
+@dataclass(frozen=True)
+class Constraint:
+    key: str
+    op: str
+    bound: float
+
+    def violation(self, summary: dict[str, Any]) -> float:
+        """<= 0 when met (optuna's convention)."""
+        value = float(summary[self.key])
+        return value - self.bound if self.op == "<=" else self.bound - value
+
+
+def parse_vary(texts: list[str]) -> dict[str, tuple[float, float]]:
+    out = {}
+    for text in texts:
+        try:
+            name, rng = text.split("=", 1)
+            lo, hi = (float(v) for v in rng.split(":"))
+        except ValueError:
+            raise UserError(f"--vary {text!r}: write NAME=LO:HI, e.g. k_roll=0:200000") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise UserError(f"--vary {text!r}: need finite LO < HI")
+        out[name.strip()] = (lo, hi)
+    if not out:
+        raise UserError("give at least one --vary NAME=LO:HI")
+    return out
+
+
+def parse_constraints(texts: list[str]) -> list[Constraint]:
+    out = []
+    for text in texts:
+        m = _CONSTRAINT.match(text)
+        if not m:
+            raise UserError(f"--constraint {text!r}: write KEY<=VALUE or KEY>=VALUE with a "
+                            "summary.json key, e.g. \"actuator_peak<=3000\"")
+        out.append(Constraint(m.group(1), m.group(2), float(m.group(3))))
+    return out
+
+
+def ride(scenario: Any, fmu_dir: Path) -> dict[str, Any]:
+    """One trial's ride: its summary (the single place a parallel engine would plug in)."""
+    from orchestrator.cosim.master import run_scenario
+
+    result = run_scenario(scenario, fmu_dir, build=False)
+    if not result.complete:
+        raise UserError(f"trial ride stopped: {result.message}")
+    return result.summary
+
+
+def _check_names(fmu: Path, vary: dict[str, tuple[float, float]]) -> None:
+    """Unknown parameters fail before the first ride (summary keys after the first)."""
+    from orchestrator.cosim.fmu_instance import load_model_description
+
+    params = {v.name for v in load_model_description(fmu).modelVariables
+              if v.causality == "parameter"}
+    for name in vary:
+        if name not in params:
+            raise UserError(f"--vary {name}: {fmu.name} has no parameter {name!r}; it has "
+                            f"{', '.join(sorted(params)) or 'none'}")
+
+
+def optimize(scenario: Any, controller: Path, fmu_dir: Path, vary: dict[str, tuple[float, float]],
+             objective: str, constraints: list[Constraint], trials: int, out: Path,
+             seed: int = 0) -> dict[str, Any]:
+    """Run (or resume) the study; returns the best trial's report (also in best.json)."""
+    import optuna
+
+    _check_names(controller, vary)
+    out.mkdir(parents=True, exist_ok=True)
+    base = scenario.replace(controller_fmu=str(controller))
+    fixed = dict(base.controller)
+
+    def evaluate(trial: optuna.Trial) -> float:
+        params = {n: trial.suggest_float(n, lo, hi) for n, (lo, hi) in vary.items()}
+        summary = ride(base.replace(controller={**fixed, **params}), fmu_dir)
+        for key in (objective, *(c.key for c in constraints)):
+            if key not in summary or not isinstance(summary[key], (int, float)):
+                raise UserError(f"{key!r} is not a number in the ride's summary.json; "
+                                f"choose one of {', '.join(sorted(_numeric(summary)))}")
+        trial.set_user_attr("constraints", [c.violation(summary) for c in constraints])
+        for key, value in _numeric(summary).items():
+            trial.set_user_attr(key, value)
+        return float(summary[objective])
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    # A quarter of the budget explores at random (optuna's default, 10, would spend a short
+    # study on that alone), the rest is TPE.
+    sampler = optuna.samplers.TPESampler(
+        seed=seed, n_startup_trials=max(3, trials // 4),
+        constraints_func=(lambda t: t.user_attrs.get("constraints", [0.0]))
+        if constraints else None)
+    study = optuna.create_study(
+        study_name=f"{scenario.name}-{controller.stem}", direction="minimize", sampler=sampler,
+        storage=f"sqlite:///{(out / 'optuna.db').resolve()}", load_if_exists=True)
+    done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+    if trials > done:
+        study.optimize(evaluate, n_trials=trials - done, catch=())
+    return _report(study, base, fixed, fmu_dir, objective, out)
+
+
+def _numeric(summary: dict[str, Any]) -> dict[str, float]:
+    return {k: float(v) for k, v in summary.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+
+def _feasible(trial: Any) -> bool:
+    return all(v <= 0.0 for v in trial.user_attrs.get("constraints", []))
+
+
+def _report(study: Any, base: Any, fixed: dict[str, float], fmu_dir: Path, objective: str,
+            out: Path) -> dict[str, Any]:
+    import optuna
+
+    from orchestrator.analysis.plots import plt
+
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    study.trials_dataframe().to_csv(out / "trials.csv", index=False)
+    feasible = [t for t in done if _feasible(t)]
+    if not feasible:
+        raise UserError("no trial met the constraints; widen the ranges or relax them "
+                        f"(trials in {out / 'trials.csv'})")
+    best = min(feasible, key=lambda t: t.value)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot([t.number for t in done], [t.value for t in done], "o", ms=3, label="trial")
+    running, xs, ys = math.inf, [], []
+    for t in done:
+        if _feasible(t):
+            running = min(running, t.value)
+        xs.append(t.number)
+        ys.append(running)
+    ax.step(xs, ys, where="post", label="best feasible so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel(objective)
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.savefig(out / "convergence.png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    rerun = ride(base.replace(controller={**fixed, **best.params}), fmu_dir)
+    report = {"best_params": best.params, "best_trial": best.number, "objective": objective,
+              "best_value": best.value, "rerun_value": rerun[objective], "trials": len(done),
+              "rerun_summary": _numeric(rerun)}
+    (out / "best.json").write_text(json.dumps(report, indent=2) + "\n")
+    return report
+
+
+def _cmd(args: argparse.Namespace) -> int:
+    from orchestrator.build import fmu_build
+    from orchestrator.cli import _fmu_dir
+    from orchestrator.cosim.master import resolve_fmu
+    from orchestrator.inputs.scenario import load
+
+    scenario = load(args.scenario)
+    if args.duration:
+        scenario = scenario.replace(duration=args.duration)
+    fmu_dir = fmu_build.ensure_fmus(_fmu_dir(args))
+    controller = resolve_fmu(args.controller, fmu_dir, scenario.base_dir).resolve()
+    out = Path(args.out) if args.out else Path("out") / f"optimize_{scenario.name}"
+    report = optimize(scenario, controller, fmu_dir, parse_vary(args.vary), args.objective,
+                      parse_constraints(args.constraint), args.trials, out, args.seed)
+    print(json.dumps({k: v for k, v in report.items() if k != "rerun_summary"}, indent=2))
+    print(f"wrote {out / 'trials.csv'}, {out / 'convergence.png'}, {out / 'best.json'} "
+          f"(study {out / 'optuna.db'}: run again to resume)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("optimize", help="tune a controller's parameters (optuna TPE)")
+    p.add_argument("scenario")
+    p.add_argument("--controller", required=True, help="controller FMU")
+    p.add_argument("--vary", action="append", default=[], help="NAME=LO:HI (repeatable)")
+    p.add_argument("--objective", default="msi_final", help="summary.json key to minimise")
+    p.add_argument("--constraint", action="append", default=[],
+                   help='"KEY<=VALUE" or "KEY>=VALUE" on summary.json keys (repeatable)')
+    p.add_argument("--trials", type=int, default=30, help="trials in total (default 30)")
+    p.add_argument("--seed", type=int, default=0, help="TPE seed (default 0)")
+    p.add_argument("--duration", type=float, help="shorten the ride (s)")
+    p.add_argument("--out", help="study folder (default out/optimize_<name>)")
+    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.set_defaults(func=_cmd)

@@ -1,0 +1,155 @@
+"""``mscosim sweep`` and ``mscosim sweep-report``: a sweep file resolved and checked, its
+missing rides run on the Dask engine, rows written as they finish, table, plots, indices."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from orchestrator.studies import sensitivity, sweep_results
+from orchestrator.studies.sweep_engine import (
+    OK,
+    Engine,
+    RideOutcome,
+    RideTask,
+    fmu_files,
+    local_versions,
+)
+from orchestrator.studies.sweep_spec import Ride, SweepSpec, read_sweep, resolve, ride_key
+
+
+@dataclass
+class SweepRun:
+    out: Path
+    table: pd.DataFrame
+    ran: int
+    """Rides computed in this run."""
+    skipped: int
+    """Rides already done in the folder."""
+    wall_time_s: float
+    plots: list[Path]
+    sensitivity: pd.DataFrame | None = None
+
+
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def plan(spec: SweepSpec, fmu_dir: Path) -> tuple[list[Ride], list[RideTask], dict[str, Path]]:
+    """The rides, one task per ride (keyed) and the FMU files the tasks use."""
+    rides = resolve(spec, fmu_dir)
+    real = [r for r in rides if not r.test.get("function")]
+    roles, files = fmu_files([r.scenario for r in real], fmu_dir)
+    role_of = {id(r): fm for r, fm in zip(real, roles)}
+    expect = local_versions()
+    tasks = []
+    for r in rides:
+        fmus = role_of.get(id(r), {})
+        key = ride_key(r.scenario, {role: g for role, (g, _) in fmus.items()}, r.test)
+        tasks.append(RideTask(key, r.scenario, fmus, r.test, spec.series, spec.timeout_s,
+                              expect))
+    return rides, tasks, files
+
+
+def design_record(spec: SweepSpec, rides: list[Ride], tasks: list[RideTask]) -> dict[str, Any]:
+    return {"sweep": str(spec.path.resolve()), "scenario": spec.base_source,
+            "overrides": dict(spec.overrides), "axes": spec.axis_keys,
+            "kind": spec.design.kind, "samples": spec.design.samples, "seed": spec.design.seed,
+            "levels": spec.design.levels, "metric": spec.design.metric,
+            "rides": [{"index": r.index, "ride": t.key, "values": dict(r.values),
+                       "unit": list(r.unit)} for r, t in zip(rides, tasks)]}
+
+
+def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None = None,
+              workers: int | None = None, fmu_dir: Path | None = None,
+              say: Callable[[str], None] = _say, engine: Engine | None = None,
+              report: bool = True) -> SweepRun:
+    """Run what is missing or failed in ``out``, then write sweep.csv, plots and indices
+    (on ``engine`` if given, else on a new one that is closed at the end)."""
+    from orchestrator.build.fmu_build import ensure_fmus
+
+    wall0 = time.perf_counter()
+    spec = read_sweep(path)
+    fmu_dir = ensure_fmus(fmu_dir)
+    rides, tasks, files = plan(spec, fmu_dir)
+    out = Path(out) if out else Path("out") / f"sweep_{spec.path.stem}"
+    out.mkdir(parents=True, exist_ok=True)
+    design = design_record(spec, rides, tasks)
+    sweep_results.write_design(out, design)
+    done = sweep_results.done_keys(out)
+    todo = list({t.key: t for t in tasks if t.key not in done}.values())
+    index_of = {t.key: r.index for r, t in zip(rides, tasks)}
+    values_of = {t.key: r.values for r, t in zip(rides, tasks)}
+    say(f"{spec.path.name}: {len(tasks)} rides ({spec.design.kind}), {len(tasks) - len(todo)} "
+        f"already done in {out}, {len(todo)} to run")
+    writer = sweep_results.RowWriter(out)
+    counts = {"done": 0, "failed": 0, "said": 0.0}
+
+    def on_batch(batch: list[RideOutcome]) -> None:
+        for o in batch:
+            if o.series is not None and o.status == OK:
+                sweep_results.write_series(out, o.key, o.series)
+        writer.add([sweep_results.outcome_row(index_of[o.key], values_of[o.key], o)
+                       for o in batch])
+        for o in batch:
+            counts["done"] += 1
+            if o.status != OK:
+                counts["failed"] += 1
+                say(f"  ride {index_of[o.key]} {o.status}: {o.message}")
+        if time.monotonic() - counts["said"] > 2.0 or counts["done"] == len(todo):
+            counts["said"] = time.monotonic()
+            say(f"  {counts['done']}/{len(todo)} rides finished, {counts['failed']} failed")
+
+    try:
+        if todo:
+            with contextlib.ExitStack() as stack:
+                if engine is None:
+                    n = workers or min(len(todo), os.cpu_count() or 1)
+                    engine = stack.enter_context(Engine(n, scheduler))
+                say(f"  engine: {engine.n_workers} Dask workers"
+                    + (f", dashboard {engine.dashboard}" if engine.dashboard else ""))
+                engine.ship(files)
+                engine.run(todo, spec.retries, on_batch, writer.flush_if_due)
+    finally:
+        writer.flush()
+        sweep_results.compact(out)
+        table = sweep_results.sweep_table(design, sweep_results.read_rows(out))
+        sweep_results.write_csv(out, table)
+    plots = sweep_results.report_plots(out, design, table) if report else []
+    indices = _sensitivity(design, table, out, say) if report else None
+    return SweepRun(out, table, len(todo), len(tasks) - len(todo), time.perf_counter() - wall0,
+                    plots, indices)
+
+
+def _sensitivity(design: dict[str, Any], table: pd.DataFrame, out: Path,
+                 say: Callable[[str], None]) -> pd.DataFrame | None:
+    from orchestrator.errors import UserError
+
+    try:
+        result = sensitivity.from_sweep(design, table, out)
+    except UserError as exc:
+        say(f"  no sensitivity indices: {exc}")
+        return None
+    if result is not None:
+        say(sensitivity.markdown(result, design["metric"]))
+    return result
+
+
+def report(out: Path, say: Callable[[str], None] = _say) -> tuple[pd.DataFrame, list[Path]]:
+    """Rebuild sweep.csv, the plots and the indices from a sweep folder."""
+    out = Path(out)
+    design = sweep_results.read_design(out)
+    table = sweep_results.sweep_table(design, sweep_results.read_rows(out))
+    paths = [sweep_results.write_csv(out, table)]
+    paths += sweep_results.report_plots(out, design, table)
+    if _sensitivity(design, table, out, say) is not None:
+        paths += [out / "sensitivity.csv", out / "sensitivity.md", out / "sensitivity.png"]
+    return table, paths

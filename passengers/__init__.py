@@ -1,0 +1,2 @@
+"""Alternative passenger models with the 12-DOF passenger's ports, one package per FMU.
+"""
