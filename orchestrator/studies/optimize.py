@@ -1,11 +1,14 @@
 """``mscosim optimize``: tune a controller's parameters on a scenario with optuna (TPE).
 
-Every trial is one ride through :func:`ride` (serial, through ``run_scenario``; a sweep engine
-can replace that one function), every trial goes into ``trials.csv``, the study lives in
-``DIR/optuna.db`` (SQLite) so a second call with the same DIR resumes it, constraints are
-optuna's (a trial is feasible when every constraint value is <= 0), a convergence plot shows
-the objective of each trial and the best feasible so far, and the best point is re-run and
-reported in ``best.json``.
+Every trial is one ride on the sweep's Dask engine (:mod:`orchestrator.studies.sweep_engine`):
+optuna's ask-and-tell interface asks one trial per worker, the engine runs that batch, and
+the results are told back, so a study uses every worker of this machine or of a cluster. A
+ride that fails (error, crashed worker, timeout) is a failed trial with its reason and the
+study goes on. Every trial goes into ``trials.csv``; the study lives in ``DIR/optuna.db``
+(SQLite) so a second call with the same DIR resumes it (only complete trials count);
+constraints are optuna's (a trial is feasible when every constraint value is <= 0); a
+convergence plot shows the objective of each trial and the best feasible so far, and the best
+point is re-run in this process and reported in ``best.json``.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,7 +67,7 @@ def parse_constraints(texts: list[str]) -> list[Constraint]:
 
 
 def ride(scenario: Any, fmu_dir: Path) -> dict[str, Any]:
-    """One trial's ride: its summary (the single place a parallel engine would plug in)."""
+    """One ride in this process (the re-run of the best trial): its summary."""
     from orchestrator.cosim.master import run_scenario
 
     result = run_scenario(scenario, fmu_dir, build=False)
@@ -86,32 +90,21 @@ def _check_names(fmu: Path, vary: dict[str, tuple[float, float]]) -> None:
 
 def optimize(scenario: Any, controller: Path, fmu_dir: Path, vary: dict[str, tuple[float, float]],
              objective: str, constraints: list[Constraint], trials: int, out: Path,
-             seed: int = 0) -> dict[str, Any]:
+             seed: int = 0, workers: int | None = None,
+             scheduler: str | None = None) -> dict[str, Any]:
     """Run (or resume) the study; returns the best trial's report (also in best.json)."""
     import optuna
+
+    from orchestrator.studies.sweep_engine import Engine
 
     _check_names(controller, vary)
     out.mkdir(parents=True, exist_ok=True)
     base = scenario.replace(controller_fmu=str(controller))
-    fixed = dict(base.controller)
-
-    def evaluate(trial: optuna.Trial) -> float:
-        params = {n: trial.suggest_float(n, lo, hi) for n, (lo, hi) in vary.items()}
-        summary = ride(base.replace(controller={**fixed, **params}), fmu_dir)
-        for key in (objective, *(c.key for c in constraints)):
-            if key not in summary or not isinstance(summary[key], (int, float)):
-                raise UserError(f"{key!r} is not a number in the ride's summary.json; "
-                                f"choose one of {', '.join(sorted(_numeric(summary)))}")
-        trial.set_user_attr("constraints", [c.violation(summary) for c in constraints])
-        for key, value in _numeric(summary).items():
-            trial.set_user_attr(key, value)
-        return float(summary[objective])
-
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     # A quarter of the budget explores at random (optuna's default, 10, would spend a short
-    # study on that alone), the rest is TPE.
+    # study on that alone), the rest is TPE; the constant liar keeps a batch's trials apart.
     sampler = optuna.samplers.TPESampler(
-        seed=seed, n_startup_trials=max(3, trials // 4),
+        seed=seed, n_startup_trials=max(3, trials // 4), constant_liar=True,
         constraints_func=(lambda t: t.user_attrs.get("constraints", [0.0]))
         if constraints else None)
     study = optuna.create_study(
@@ -119,8 +112,54 @@ def optimize(scenario: Any, controller: Path, fmu_dir: Path, vary: dict[str, tup
         storage=f"sqlite:///{(out / 'optuna.db').resolve()}", load_if_exists=True)
     done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
     if trials > done:
-        study.optimize(evaluate, n_trials=trials - done, catch=())
-    return _report(study, base, fixed, fmu_dir, objective, out)
+        n = workers or min(trials - done, os.cpu_count() or 1)
+        with Engine(n, scheduler) as engine:
+            _run_trials(study, engine, base, fmu_dir, vary, objective, constraints,
+                        trials - done)
+    return _report(study, base, dict(base.controller), fmu_dir, objective, out)
+
+
+def _run_trials(study: Any, engine: Any, base: Any, fmu_dir: Path,
+                vary: dict[str, tuple[float, float]], objective: str,
+                constraints: list[Constraint], count: int) -> None:
+    """Ask a batch of trials (one per worker), ride them on the engine, tell the results."""
+    import optuna
+
+    from orchestrator.studies.sweep_engine import OK, RideTask, fmu_files, local_versions
+
+    (roles,), files = fmu_files([base], fmu_dir)
+    engine.ship(files)
+    fixed = dict(base.controller)
+    while count > 0:
+        batch = [study.ask() for _ in range(min(engine.n_workers, count))]
+        count -= len(batch)
+        tasks = [RideTask(f"trial-{t.number}", base.replace(controller={
+            **fixed, **{n: t.suggest_float(n, lo, hi) for n, (lo, hi) in vary.items()}}),
+            roles, expect=local_versions()) for t in batch]
+        outcomes = {o.key: o for o in engine.run(tasks)}
+        for trial, task in zip(batch, tasks):
+            outcome = outcomes[task.key]
+            if outcome.status != OK:
+                trial.set_user_attr("message", f"{outcome.status}: {outcome.message}")
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                continue
+            summary = outcome.summary
+            problem = _key_problem(summary, (objective, *(c.key for c in constraints)))
+            if problem:
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                raise UserError(problem)
+            trial.set_user_attr("constraints", [c.violation(summary) for c in constraints])
+            for key, value in _numeric(summary).items():
+                trial.set_user_attr(key, value)
+            study.tell(trial, float(summary[objective]))
+
+
+def _key_problem(summary: dict[str, Any], keys: tuple[str, ...]) -> str:
+    for key in keys:
+        if key not in summary or not isinstance(summary[key], (int, float)):
+            return (f"{key!r} is not a number in the ride's summary.json; "
+                    f"choose one of {', '.join(sorted(_numeric(summary)))}")
+    return ""
 
 
 def _numeric(summary: dict[str, Any]) -> dict[str, float]:
@@ -181,7 +220,8 @@ def _cmd(args: argparse.Namespace) -> int:
     controller = resolve_fmu(args.controller, fmu_dir, scenario.base_dir).resolve()
     out = Path(args.out) if args.out else Path("out") / f"optimize_{scenario.name}"
     report = optimize(scenario, controller, fmu_dir, parse_vary(args.vary), args.objective,
-                      parse_constraints(args.constraint), args.trials, out, args.seed)
+                      parse_constraints(args.constraint), args.trials, out, args.seed,
+                      args.workers, args.scheduler)
     print(json.dumps({k: v for k, v in report.items() if k != "rerun_summary"}, indent=2))
     print(f"wrote {out / 'trials.csv'}, {out / 'convergence.png'}, {out / 'best.json'} "
           f"(study {out / 'optuna.db'}: run again to resume)")
@@ -199,6 +239,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--trials", type=int, default=30, help="trials in total (default 30)")
     p.add_argument("--seed", type=int, default=0, help="TPE seed (default 0)")
     p.add_argument("--duration", type=float, help="shorten the ride (s)")
+    p.add_argument("--workers", type=int, help="local Dask workers (default: one per core)")
+    p.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:8786")
     p.add_argument("--out", help="study folder (default out/optimize_<name>)")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
     p.set_defaults(func=_cmd)
