@@ -25,15 +25,22 @@ from orchestrator.cosim import c_host
 ROOT = Path(__file__).resolve().parent.parent
 CI_FMUSIM = ROOT.parent / "shared" / "tools" / "fmusim"  # where CI puts it
 
+#: Every FMU the project builds (the cycle test runs each one).
 FMUS = ("Vehicle", "Passenger12DOF", "SVC", "PassengerRigid", "PassengerHeadRoll",
-        "PassengerDriver")
-#: A parameter value each FMU must refuse (unphysical), as NAME=VALUE.
+        "PassengerDriver", "Driver", "PassiveController", "ActiveRollController",
+        "TiltingSeatController")
+#: A parameter value each FMU must refuse (unphysical), as NAME=VALUE. The passive controller
+#: has no parameter to refuse.
 REFUSED = {"Vehicle": "mu=-1", "Passenger12DOF": "body_mass=-75", "SVC": "tau=-1",
-           "PassengerRigid": "mass=-1", "PassengerHeadRoll": "zeta=-1", "PassengerDriver": "gain=5"}
-#: fmusim processes per FMU: each loads, steps and frees it once. 17 x 6 FMUs covers 100
-#: cycles in about a minute on 2 cores (one run costs 0.4 s of CPU for Vehicle, about 1 s for
-#: the scipy-importing others); MSCOSIM_C_HOST_CYCLES=100 runs 100 per FMU (about 5 min).
-CYCLES = int(os.environ.get("MSCOSIM_C_HOST_CYCLES", "17"))
+           "PassengerRigid": "mass=-1", "PassengerHeadRoll": "zeta=-1", "PassengerDriver": "gain=5",
+           "Driver": "preview_time=-1", "ActiveRollController": "roll_moment_peak=-1",
+           "TiltingSeatController": "compensation=5"}
+#: The driver needs a route (a String parameter): a straight 100 m road at 10 m/s.
+DRIVER_ROUTE = ("s,x,y,heading,curvature,speed,accel\n0,0,0,0,0,10,0\n"
+                "100,100,0,0,0,10,0\n")
+#: fmusim processes per FMU: each loads, steps and frees it once (0.4-1 s of CPU each on
+#: this project's 2-core CI machine; MSCOSIM_C_HOST_CYCLES lowers it while iterating).
+CYCLES = int(os.environ.get("MSCOSIM_C_HOST_CYCLES", "100"))
 CRASH_SIGNS = ("corrupted", "Segmentation", "double free", "free():", "Aborted", "Fatal")
 
 
@@ -61,24 +68,29 @@ def _refused_args(identifier: str) -> list[str]:
     return ["--start-value", name, value]
 
 
+def _refused(identifier: str, i: int) -> bool:
+    return identifier in REFUSED and i % 5 == 4  # every fifth run with a refused parameter
+
+
+@pytest.mark.slow
 def test_load_step_free_cycles_exit_0_every_time(fmusim, fmu_dir, tmp_path):
     def cycle(job: tuple[str, int]) -> tuple[str, int, int, str, float]:
         identifier, i = job
-        refused = i % 5 == 4  # every fifth run with a refused parameter
         out = tmp_path / f"{identifier}_{i}.csv"
-        proc = _run(fmusim, fmu_dir / f"{identifier}.fmu", out, 0.05,
-                    *(_refused_args(identifier) if refused else []))
+        route = ["--start-value", "route", DRIVER_ROUTE] if identifier == "Driver" else []
+        proc = _run(fmusim, fmu_dir / f"{identifier}.fmu", out, 0.05, *route,
+                    *(_refused_args(identifier) if _refused(identifier, i) else []))
         last = pd.read_csv(out)["time"].iloc[-1] if out.is_file() else np.nan
         return identifier, i, proc.returncode, proc.stdout + proc.stderr, last
 
     jobs = [(identifier, i) for identifier in FMUS for i in range(CYCLES)]
     with ThreadPoolExecutor(2) as pool:
         results = list(pool.map(cycle, jobs))
-    assert len(results) >= 100
+    assert len(results) == CYCLES * len(FMUS)
     for identifier, i, code, text, last in results:
         assert code == 0, f"{identifier} run {i}: exit {code}: {text[-500:]}"
         assert not any(sign in text for sign in CRASH_SIGNS), f"{identifier} run {i}: {text}"
-        if i % 5 == 4:
+        if _refused(identifier, i):
             assert f"[Error] {identifier}: invalid parameter" in text, text
             assert last == 0.0  # the first step is discarded: nothing after t = 0
         else:

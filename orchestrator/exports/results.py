@@ -46,7 +46,8 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
     path.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     written.append(path)
     if len(df) > 1:
-        from orchestrator import iso2631  # scipy.signal: not before the ride (Ctrl-C must reach it)
+        # scipy.signal: not imported before the ride (Ctrl-C must reach it).
+        from orchestrator.analysis import iso2631
 
         title = f"{result.scenario.name}" + ("" if result.complete else " (incomplete)")
         panels = RIDE_PANELS
