@@ -9,8 +9,16 @@ angle for that curvature is the single-track steady state delta = L kappa + K_us
 (the understeer term keeps the car on the line in long curves, where plain pure pursuit
 settles outside it). The command is delayed by ``reaction_delay`` (a pure delay line).
 
-Speed: ax_cmd = a_ref(s) + k_p (U_ref(s) - U) + k_i * integral, U_ref and a_ref the route's
-speed policy at the car's station s, clipped to [-max_decel, max_accel].
+Speed: ax_cmd = a_ref(s_p) U/U_ref(s) + k_p (U_ref(s) - U) + k_i * integral, U_ref and
+a_ref the route's speed policy: the feed-forward read at the station s_p = s + U t_s the car
+reaches over the speed preview t_s (the driver's reaction delay plus the car's drive/brake
+lag, so the car brakes when the profile does rather than behind it), the feedback on the
+speed error now; clipped to [-max_decel, max_accel].
+
+Stops: a station where the policy's speed is zero is a stop. The car brakes to rest on the
+profile; once at rest (below 0.3 m/s) within 2 m of the stop it holds the brake for
+``stop_dwell``, then drives off on the profile after the stop (read 1 m past it until it
+gets there, since the profile's speed at the stop itself is zero).
 
 The route is a table (rows s, x, y, heading, curvature, speed, accel; m, rad, 1/m, m/s, m/s^2)
 given as CSV text, so a route can be swapped through a String parameter without rebuilding.
@@ -29,6 +37,16 @@ Array = NDArray[np.float64]
 
 INPUT_NAMES = ("x", "y", "yaw", "speed", "yaw_rate")
 OUTPUT_NAMES = ("steer", "ax_cmd", "tracking_error", "station", "speed_target")
+#: A stop is served when the car is slower than REST_SPEED (m/s) within STOP_WINDOW (m)
+#: before the stop; after it, the profile is read LAUNCH_M (m) past the stop until there.
+REST_SPEED, STOP_WINDOW, LAUNCH_M = 0.3, 2.0, 1.0
+#: m. Within this distance before a stop the driver brakes for rest on the stop itself.
+STOP_APPROACH = 3.0
+#: m/s^2. Brake command that holds the car at rest during a stop.
+HOLD_DECEL = 1.0
+#: State layout: station, speed-error integral, time at rest at the stop, station of the last
+#: stop served (-1: none), then the two delay lines (steer, ax_cmd).
+_HEAD = 4
 ROUTE_COLUMNS = ("s", "x", "y", "heading", "curvature", "speed", "accel")
 
 
@@ -62,6 +80,12 @@ class DriverParams:
     """m/s^2. Largest commanded acceleration (a mid-size car's full throttle at town speeds)."""
     max_decel: float = 8.0
     """m/s^2. Largest commanded deceleration (near the tyres' grip on dry asphalt)."""
+    speed_preview: float = 0.35
+    """s. How far ahead in time the speed policy is read: the reaction delay (0.15 s) plus
+    the vehicle's longitudinal actuator lag (0.2 s, vehicle_fmu tau_ax)."""
+    stop_dwell: float = 2.0
+    """s. Time at rest at a stop (a stop that counts as one at a stop sign or a junction,
+    short against a ride; set it per scenario)."""
 
     def validate(self) -> DriverParams:
         for f in fields(self):
@@ -155,17 +179,30 @@ def project(route: RouteTable, px: float, py: float, guess: float,
 
 
 class DriverModel:
-    """The driver on a route. State: [station, speed-error integral, steer delay line...,
-    ax delay line...]; the delay lines are sized at the first step from the step length."""
+    """The driver on a route. State: see ``_HEAD``; the delay lines are sized at the first
+    step from the step length."""
 
     def __init__(self, params: DriverParams, route: RouteTable) -> None:
         self.p = params
         self.route = route
+        self.stops = route.s[route.speed < 1e-3]
 
     def initial_state(self, u: Array | None = None) -> Array:
         # The car starts where the route starts (route tables are anchored there).
         station = 0.0 if u is None else project(self.route, u[0], u[1], 0.0, 1e9)[0]
-        return np.array([station, 0.0])
+        return np.array([station, 0.0, 0.0, -1.0])
+
+    def next_stop(self, served: float) -> float | None:
+        ahead = self.stops[self.stops > served + 1e-6]
+        return float(ahead[0]) if len(ahead) else None
+
+    def reference(self, station: float, speed: float, served: float) -> tuple[float, float]:
+        """(U_ref here, a_ref over the speed preview) of the policy from ``station``."""
+        s, s_p = station, station + speed * self.p.speed_preview
+        if served >= 0.0 and station < served + LAUNCH_M:  # driving off a stop
+            s, s_p = max(s, served + LAUNCH_M), max(s_p, served + LAUNCH_M)
+        route = self.route
+        return self._lookup(route.speed, s), self._lookup(route.accel, s_p)
 
     def _lookup(self, column: Array, station: float) -> float:
         return float(np.interp(station, self.route.s, column))
@@ -197,37 +234,61 @@ class DriverModel:
         delta = p.wheelbase * kappa + p.understeer_gradient * speed * speed * kappa
         return max(-p.max_steer, min(p.max_steer, delta))
 
-    def accel_command(self, u: Array, station: float, integral: float) -> float:
+    def accel_command(self, u: Array, station: float, integral: float,
+                      served: float = -1.0) -> float:
         p = self.p
-        error = self._lookup(self.route.speed, station) - u[3]
-        ax = self._lookup(self.route.accel, station) + p.speed_kp * error + p.speed_ki * integral
+        speed_ref, accel_ref = self.reference(station, u[3], served)
+        # The policy's accel column is U_ref dU_ref/ds; a car at U sees U dU_ref/ds (it
+        # matters near a stop, where the car is slower than the policy and U_ref -> 0).
+        feed_forward = accel_ref * u[3] / max(speed_ref, REST_SPEED)
+        ax = feed_forward + p.speed_kp * (speed_ref - u[3]) + p.speed_ki * integral
         return max(-p.max_decel, min(p.max_accel, ax))
+
+    def _longitudinal(self, x: Array, u: Array, station: float, h: float
+                      ) -> tuple[float, float, float, float]:
+        """(ax_cmd, integral, time at rest, stop served) after this step."""
+        integral, rest, served = float(x[1]), float(x[2]), float(x[3])
+        stop = self.next_stop(served)
+        if stop is not None and station > stop + STOP_WINDOW:  # missed (never came to rest)
+            served, stop = stop, self.next_stop(stop)
+        if stop is not None and station > stop - STOP_WINDOW and u[3] < REST_SPEED:
+            # At the stop: hold the brake, forget the integral; served once the dwell is over.
+            rest += h
+            if rest >= self.p.stop_dwell:
+                return -HOLD_DECEL, 0.0, 0.0, stop
+            return -HOLD_DECEL, 0.0, rest, served
+        ax = self.accel_command(u, station, integral, served)
+        if stop is not None and station > stop - STOP_APPROACH:
+            # The last metres: the constant deceleration that ends at rest on the stop (the
+            # drive and brake lag would otherwise carry the car past it).
+            ax = min(ax, -u[3] ** 2 / (2.0 * max(stop - station, STOP_WINDOW / 4)))
+            ax = max(ax, -self.p.max_decel)
+        # Anti-windup: integrate only while the command is not at a limit.
+        if -self.p.max_decel < ax < self.p.max_accel:
+            integral += (self.reference(station, u[3], served)[0] - u[3]) * h
+        return ax, integral, 0.0, served
 
     def step(self, x: Array, u0: Array, u1: Array, h: float) -> Array:
         """One step: u1 is the car's pose the driver sees now (the master feeds it the
         previous step's vehicle outputs); the commands leave the delay line ``delay`` later."""
         station = project(self.route, u1[0], u1[1], float(x[0]))[0]
-        integral = float(x[1])
-        error = self._lookup(self.route.speed, station) - u1[3]
-        ax = self.accel_command(u1, station, integral)
-        # Anti-windup: integrate only while the command is not at a limit.
-        if -self.p.max_decel < ax < self.p.max_accel:
-            integral += error * h
+        ax, integral, rest, served = self._longitudinal(x, u1, station, h)
         steer = self.steer_command(u1, station)
         n = int(round(self.p.reaction_delay / h)) + 1
-        if len(x) != 2 + 2 * n:  # first step (or a new step length): fill with the command
+        if len(x) != _HEAD + 2 * n:  # first step (or a new step length): fill the lines
             steer_line, ax_line = np.full(n, steer), np.full(n, ax)
         else:
-            steer_line = np.append(x[3:2 + n], steer)
-            ax_line = np.append(x[3 + n:], ax)
-        return np.concatenate([[station, integral], steer_line, ax_line])
+            steer_line = np.append(x[_HEAD + 1:_HEAD + n], steer)
+            ax_line = np.append(x[_HEAD + n + 1:], ax)
+        return np.concatenate([[station, integral, rest, served], steer_line, ax_line])
 
     def outputs(self, x: Array, u: Array) -> Array:
         station = float(x[0])
         _, offset = project(self.route, u[0], u[1], station)
-        if len(x) > 2:
-            n = (len(x) - 2) // 2
-            steer, ax = x[2], x[2 + n]
+        if len(x) > _HEAD:
+            n = (len(x) - _HEAD) // 2
+            steer, ax = x[_HEAD], x[_HEAD + n]
         else:
-            steer, ax = self.steer_command(u, station), self.accel_command(u, station, 0.0)
+            steer = self.steer_command(u, station)
+            ax = self.accel_command(u, station, 0.0, float(x[3]))
         return np.array([steer, ax, offset, station, self._lookup(self.route.speed, station)])

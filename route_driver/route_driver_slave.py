@@ -19,7 +19,8 @@ from route_driver.core import DriverModel, DriverParams, RouteTable
 _DEFAULTS = DriverParams()
 _UNITS = {"preview_time": "s", "min_lookahead": "m", "reaction_delay": "s", "wheelbase": "m",
           "cg_to_rear_axle": "m", "understeer_gradient": "rad.s2/m", "max_steer": "rad",
-          "speed_kp": "1/s", "speed_ki": "1/s2", "max_accel": "m/s2", "max_decel": "m/s2"}
+          "speed_kp": "1/s", "speed_ki": "1/s2", "max_accel": "m/s2", "max_decel": "m/s2",
+          "speed_preview": "s", "stop_dwell": "s"}
 _DESCRIPTIONS = {
     "preview_time": "look-ahead time of pure pursuit (L_d = U t_p)",
     "min_lookahead": "shortest look-ahead distance",
@@ -32,6 +33,8 @@ _DESCRIPTIONS = {
     "speed_ki": "speed controller integral gain",
     "max_accel": "largest commanded acceleration",
     "max_decel": "largest commanded deceleration",
+    "speed_preview": "how far ahead in time the speed policy is read",
+    "stop_dwell": "time at rest at a stop (a station where the policy's speed is zero)",
 }
 
 

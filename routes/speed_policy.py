@@ -38,6 +38,9 @@ SPORTY_LAT_ACC = 3.0
 #: Passes of the comfort programme and the speed margin (m/s) of each pass's jerk cap.
 _PASSES = 3
 _CAP_MARGIN = 0.5
+#: Grid nodes either side of a stop free to go below walking pace (braking to rest and
+#: driving off take about U^2/(2 a) = 0.4 m at 5 km/h; 10 nodes leave the jerk limit room).
+_STOP_RAMP = 10
 
 
 @dataclass(frozen=True)
@@ -73,12 +76,12 @@ def comfort_profile(line: CentreLine, lat_acc: float, accel: float = ISO15622_AC
                     decel: float = ISO15622_DECEL, jerk: float = ISO15622_JERK,
                     max_speed: float = 100.0 / 3.6, start_speed: float | None = None,
                     end_speed: float | None = None, stops: tuple[float, ...] = (),
-                    stop_speed: float = 5.0 / 3.6, ds: float = 1.0) -> SpeedProfile:
+                    floor_speed: float = 5.0 / 3.6, ds: float = 1.0) -> SpeedProfile:
     """The fastest profile within the lateral, longitudinal and jerk limits (SI units).
 
     ``start_speed``/``end_speed`` fix the speed at the ends (free when None); ``stops`` are
-    stations (m) where the car slows to ``stop_speed`` (a rolling stop at walking pace: the
-    driver has no dwell time, so a full stop would leave it standing for good). Solved on a
+    stations (m) where the car comes to rest (speed 0: the driver holds it there for its
+    dwell time); elsewhere the profile stays above ``floor_speed``. Solved on a
     grid of ``ds`` (m) and interpolated to the line's stations. Raises ValueError when no
     profile fits.
     """
@@ -93,14 +96,16 @@ def comfort_profile(line: CentreLine, lat_acc: float, accel: float = ISO15622_AC
     # The bound at each node holds over the neighbouring intervals too (a curve's entry).
     kappa = np.maximum.reduce([kappa, np.r_[kappa[1:], kappa[-1]], np.r_[kappa[0], kappa[:-1]]])
     upper = np.minimum(max_speed**2, lat_acc / np.maximum(kappa, 1e-12))
+    # Never below walking pace (the programme would otherwise trade a dip to rest at one node
+    # for speed at its neighbours), except near a stop, where the car brakes to rest.
+    lower = np.minimum(upper, floor_speed**2)
     for station in stops:
         i = int(round(station / h))
         if not 0 <= i < n:
             raise ValueError(f"stop at {station} m is off the route (0-{line.length:.0f} m)")
-        upper[i] = min(upper[i], stop_speed**2)
-    # Never below walking pace (the programme would otherwise trade a dip to rest at one node
-    # for speed at its neighbours, and a driver at rest on a speed of 0 stays there).
-    lower = np.minimum(upper, stop_speed**2)
+        upper[i] = 0.0
+        near = slice(max(0, i - _STOP_RAMP), i + _STOP_RAMP + 1)
+        lower[near] = 0.0
     if start_speed is not None:
         upper[0] = lower[0] = min(start_speed**2, upper[0])
     if end_speed is not None:

@@ -80,6 +80,30 @@ def test_driver_returns_to_a_straight_after_a_1_m_offset(fmu_dir):
     assert r.summary["tracking_error_max_m"] == pytest.approx(1.0, abs=1e-6)
 
 
+def test_driver_stops_waits_its_dwell_and_drives_off(fmu_dir):
+    s = from_dict({"name": "stop", "step": 0.02, "passenger": {"fmu": "PassengerRigid.fmu"},
+                   "route": {"source": "segments", "speed": "comfort", "style": "cautious",
+                             "max_speed_kmh": 40.0, "start_speed_kmh": 30.0,
+                             "stops_m": [100.0], "segments": [
+                                 {"type": "straight", "length": 200.0}],
+                             "driver": {"parameters": {"stop_dwell": 3.0}}}})
+    r = run_scenario(s, fmu_dir)
+    t, v, station = (r.df[c].to_numpy() for c in ("time", "speed", "station"))
+    at_rest = (v < 0.3) & (np.abs(station - 100.0) < 2.0)
+    # Below 0.3 m/s at the stop for the dwell, plus about half a second each while coming
+    # to rest and driving off; once.
+    rest_time = at_rest.sum() * (t[1] - t[0])
+    assert 3.0 <= rest_time < 4.5
+    assert np.all(np.diff(np.nonzero(at_rest)[0]) == 1)
+    assert station[-1] > 190.0  # and then it drove on
+    assert v.min() >= 0.0  # no reversing
+    # The travel time includes the dwell: the ride ends near the route's end.
+    assert station[-1] == pytest.approx(200.0, abs=10.0)
+    # The comfort limits hold on the real car (ISO 15622 decel 3.5, accel 2 m/s^2) within
+    # the lag of the drive and brakes.
+    assert r.df["long_acc"].min() > -3.5 * 1.1 and r.df["long_acc"].max() < 2.0 * 1.1
+
+
 def test_driver_follows_a_100_m_curve_at_60_kmh(fmu_dir):
     s = from_dict({"name": "curve", "step": 0.02, "route": {
         "source": "segments", "speed": "constant", "speed_kmh": 60.0, "segments": [
@@ -171,9 +195,11 @@ def test_speed_controller_feeds_forward_and_corrects():
     on_target = np.array([10.0, 0.0, 0.0, 15.0, 0.0])
     slow = np.array([10.0, 0.0, 0.0, 13.0, 0.0])
     assert model.accel_command(on_target, 10.0, 0.0) == pytest.approx(0.8)
-    assert model.accel_command(slow, 10.0, 0.0) == pytest.approx(0.8 + p.speed_kp * 2.0)
+    # The feed-forward is the policy's dU/dt at the car's own speed: 0.8 * 13/15.
+    ff = 0.8 * 13.0 / 15.0
+    assert model.accel_command(slow, 10.0, 0.0) == pytest.approx(ff + p.speed_kp * 2.0)
     assert model.accel_command(slow, 10.0, 1.0) == pytest.approx(
-        0.8 + p.speed_kp * 2.0 + p.speed_ki)
+        ff + p.speed_kp * 2.0 + p.speed_ki)
     stopped = np.array([10.0, 0.0, 0.0, 0.0, 0.0])
     assert model.accel_command(stopped, 10.0, 0.0) == pytest.approx(p.max_accel)
 

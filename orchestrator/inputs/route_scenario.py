@@ -16,7 +16,8 @@
     jerk = 2.5                 # m/s3  /
     max_speed_kmh = 100.0      # comfort: speed limit
     start_speed_kmh = 50.0     # comfort: speed at the start (default: the fastest allowed)
-    stops_m = [500.0]          # comfort: stations where the car stops
+    stops_m = [500.0]          # comfort: stations where the car stops (and waits
+                               # [route.driver] parameters.stop_dwell, 2 s by default)
     speed_kmh = 50.0           # constant
     speed_file = "speeds.csv"  # table: columns distance [m] or time [s], and speed [km/h]
                                #        (or speed [m/s])
@@ -59,7 +60,7 @@ class RouteSpec:
     length: float
     """m."""
     travel_time: float
-    """s, along the speed policy."""
+    """s, along the speed policy, with the driver's dwell at each stop."""
     start_speed: float
     """m/s, the speed policy at the start."""
     description: str = ""
@@ -225,7 +226,9 @@ def parse_route(value: Any, source: str, base: Path | None,
         raise _err(source, "driver.fmu", f"must be the path of an .fmu file, not {fmu!r}")
     table = RouteTable(line.s, line.x, line.y, line.heading, line.curvature, profile.speed,
                        profile.accel)
-    return RouteSpec(table.to_text(), line.length, profile.travel_time(),
+    # The policy's travel time plus the driver's dwell at each stop (speed 0 in the table).
+    dwell = DriverParams(**params).stop_dwell * int(np.sum(profile.speed < 1e-3))
+    return RouteSpec(table.to_text(), line.length, profile.travel_time() + dwell,
                      float(profile.speed[0]),
                      f"{value.get('source')} {value.get('file', '')}".strip(), fmu, params)
 
