@@ -2,7 +2,8 @@
 
 Each scenario runs as written (its [passenger] and [controller] tables decide the ride), so
 the passive car, each controller and the anticipating driver passenger compare on the same
-road when their scenarios differ only in those tables.
+road when their scenarios differ only in those tables. The rides run in parallel on the
+sweep's Dask engine (orchestrator.studies.sweep_engine).
 """
 
 from __future__ import annotations
@@ -29,24 +30,28 @@ def label(scenario: Any) -> str:
             + (f" ({params})" if params else ""))
 
 
-def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None) -> pd.DataFrame:
+def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None,
+            workers: int | None = None, scheduler: str | None = None) -> pd.DataFrame:
     """Run each scenario, write compare.csv, compare.md and compare_msi.png into ``out``."""
     import pandas as pd
 
     from orchestrator.analysis.plots import plt
-    from orchestrator.cosim.master import run_scenario
+    from orchestrator.exports.output_paths import check_output_dir
     from orchestrator.inputs.scenario import load
+    from orchestrator.studies.sweep_engine import run_many
 
     scenarios = [load(p) for p in paths]  # every file checked before the first ride
     if duration:
         scenarios = [s.replace(duration=duration) for s in scenarios]
+    check_output_dir(out, "--out")
     rows, curves = [], {}
-    for s in scenarios:
-        result = run_scenario(s, fmu_dir, progress=True)
+    for s, result in zip(scenarios, run_many(scenarios, fmu_dir, workers, scheduler,
+                                             series=("time", "msi", "head_fy"))):
         name = label(s)
-        curves[name] = result.df[["time", "msi"]]
-        row = {"ride": name, "duration_s": result.summary["simulated_s"],
-               "complete": result.complete}
+        if len(result.df):
+            curves[name] = result.df[["time", "msi"]]
+        row = {"ride": name, "duration_s": result.summary.get("simulated_s"),
+               "complete": result.complete, "message": result.message or None}
         row.update({k: result.summary.get(k) for k in COLUMNS})
         if row["head_fy_rms"] is None and "head_fy" in result.df:  # rides without a controller
             row["head_fy_rms"] = float((result.df["head_fy"] ** 2).mean() ** 0.5)
@@ -81,7 +86,8 @@ def _cmd(args: argparse.Namespace) -> int:
     from orchestrator.cli import _fmu_dir
 
     out = Path(args.out)
-    table = compare([Path(p) for p in args.scenarios], _fmu_dir(args), out, args.duration)
+    table = compare([Path(p) for p in args.scenarios], _fmu_dir(args), out, args.duration,
+                    args.workers, args.scheduler)
     print(markdown(table))
     print(f"wrote {out / 'compare.csv'}, {out / 'compare.md'}, {out / 'compare_msi.png'}")
     return 0 if table["complete"].all() else 3
@@ -93,5 +99,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenarios", nargs="+", help="scenario files (TOML)")
     p.add_argument("--duration", type=float, help="shorten every ride (s)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
+    p.add_argument("--workers", type=int, help="local Dask workers (default: one per ride, "
+                   "at most one per core)")
+    p.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:8786")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
     p.set_defaults(func=_cmd)

@@ -5,7 +5,8 @@
 error of the lateral acceleration and of the head roll, and the relative error of the final
 MSI; the observed order is the slope of log(error) against log(step).
 ``mscosim reproduce bond`` is the seed's Fig. 9: one-way ("active bond") against two-way
-("normal bond") vehicle lateral velocity and roll rate.
+("normal bond") vehicle lateral velocity and roll rate. Both run their rides on the sweep's
+Dask engine.
 """
 
 from __future__ import annotations
@@ -19,8 +20,9 @@ import pandas as pd
 
 from orchestrator.analysis import plots
 from orchestrator.analysis.reference import run_reference
-from orchestrator.cosim.master import Result, run_scenario
+from orchestrator.errors import SimulationError
 from orchestrator.inputs.scenario import Scenario
+from orchestrator.studies.sweep_engine import run_many
 
 STEPS = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)
 #: Spacing of the compared samples (s): a multiple of every step in STEPS.
@@ -47,8 +49,12 @@ def convergence(scenario: Scenario, fmu_dir: Path, steps: tuple[float, ...] = ST
     compare = scenario.replace(output_interval=COMPARE_EVERY, step=min(steps))
     ref = run_reference(compare)
     rows = []
-    for h in steps:
-        run = run_scenario(compare.replace(step=h), fmu_dir)
+    # The co-simulations run in parallel on the Dask engine (one worker per core); their
+    # wall times are each ride's own, on its worker.
+    runs = run_many([compare.replace(step=h) for h in steps], fmu_dir)
+    for h, run in zip(steps, runs):
+        if not run.complete:
+            raise SimulationError(f"the ride with step {h:g} s failed: {run.message}")
         rows.append({
             "step_s": h,
             "lat_acc_rms_err": rms_error(run.df["lat_acc"], ref.df["lat_acc"]),
@@ -99,8 +105,10 @@ def bond(scenario: Scenario, fmu_dir: Path, out: Path) -> dict[str, float]:
     """One-way against two-way coupling (seed Fig. 9); writes bond.json and bond.png."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    one: Result = run_scenario(scenario.replace(coupling="one-way"), fmu_dir)
-    two: Result = run_scenario(scenario.replace(coupling="two-way"), fmu_dir)
+    one, two = run_many([scenario.replace(coupling=c) for c in ("one-way", "two-way")], fmu_dir)
+    for result in (one, two):
+        if not result.complete:
+            raise SimulationError(f"{result.scenario.coupling} ride failed: {result.message}")
     figures = {
         "lat_vel_rms_diff_pct": 100.0 * rms_error(two.df["lat_vel"], one.df["lat_vel"]),
         "roll_rate_rms_diff_pct": 100.0 * rms_error(two.df["roll_rate"], one.df["roll_rate"]),
