@@ -15,7 +15,7 @@ import pytest
 from orchestrator.cosim.master import run_scenario
 from orchestrator.cosim.port_check import check_fmu
 from orchestrator.errors import UserError
-from orchestrator.inputs.scenario import from_dict, load
+from orchestrator.inputs.scenario import from_dict, load, read_toml
 from route_driver.core import DriverModel, DriverParams, RouteTable, project
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -150,6 +150,12 @@ def test_shipped_rides_tracking_error_below_0_3_m(path, fmu_dir):
     r = run_scenario(s, fmu_dir)
     assert r.complete
     assert r.summary["tracking_error_max_m"] < 0.3
+    # The comfort limits hold on the real car within its transients (docs/results.md: at
+    # most 11 % over, in the urban 15 m turns); ISO 15622 longitudinal defaults.
+    style = read_toml(Path(path), "scenario")["route"].get("style")
+    if style:
+        assert np.abs(r.df["lat_acc"]).max() < 1.15 * {"cautious": 1.5, "sporty": 3.0}[style]
+        assert r.df["long_acc"].min() > -1.15 * 3.5 and r.df["long_acc"].max() < 1.15 * 2.0
 
 
 def test_route_scenarios_refuse_the_reference_and_the_exports(tmp_path):
