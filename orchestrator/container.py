@@ -1,15 +1,17 @@
-"""One co-simulation FMU that holds the three: FMPy's container FMU (``fmpy.container_fmu``).
+"""One co-simulation FMU that holds the system: FMPy's container FMU (``fmpy.container_fmu``).
 
 ``mscosim container -o MotionSickness.fmu [SCENARIO.toml]`` writes an FMI 2.0 co-simulation FMU
 whose binary is FMPy's generic container (a Rust library shipped with FMPy >= 0.3.28). It
-extracts Vehicle.fmu, the passenger FMU and SVC.fmu under ``resources/``, wires them with the
-one-way connections of :mod:`orchestrator.connections` and exposes
+extracts the FMUs of the exported system (:mod:`orchestrator.export_system`) under
+``resources/``: by default the command source (``ScenarioCommands.fmu``, or ``Driver.fmu`` for
+a scenario with a ``[route]``), Vehicle.fmu, the passenger FMU and SVC.fmu, wired by the
+one-way connections of :mod:`orchestrator.connections`. It exposes
 
-* ``steer`` (rad) as its only input;
-* every output of the three FMUs (``lat_acc``, ``roll``, ``head_roll``, ``msi``,
-  ``conflict``...; a name two FMUs share would be prefixed ``<role>.``);
-* every FMU parameter as a parameter ``<role>.<name>`` whose start value is the scenario's
-  value (or the FMU's default); change one with ``simulate_fmu(start_values=...)``.
+* no input (self-contained), or with ``open_inputs`` (``--open-inputs``) ``steer`` (rad);
+* every output of the FMUs (``lat_acc``, ``roll``, ``head_roll``, ``msi``, ``conflict``...; a
+  name two FMUs share, such as the source's ``steer``, is prefixed ``<role>.``);
+* every Real FMU parameter as a parameter ``<role>.<name>`` whose start value is the
+  scenario's value (or the FMU's default); change one with ``simulate_fmu(start_values=...)``.
 
 The container's master (``doFixedStep`` in FMPy's ``native/container-fmu/.../lib.rs``) steps
 every component with its current inputs, then copies all connections: a Jacobi scheme with a
@@ -35,97 +37,129 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import connections as conn
-from .connections import ROLES
+from .export_system import ExportSystem, build_system, parameter_rows
 from .scenario import Scenario
 
 MODEL_NAME = "MotionSickness"
 
 
-def configuration(scenario: Scenario, fmus: dict[str, Path]):
-    """The fmpy.container_fmu Configuration of the three FMUs for ``scenario``."""
-    from attrs import evolve
+def configuration(system: ExportSystem, files: dict[str, Path]):
+    """The fmpy.container_fmu Configuration of an exported system whose FMUs (as shipped)
+    are the files ``files`` by role."""
     from fmpy import read_model_description
-    from fmpy.container_fmu.config import Component, Configuration, Connection
-    from fmpy.model_description import (
-        BaseUnit,
-        CoSimulation,
-        DefaultExperiment,
-        ModelDescription,
-        ModelVariable,
-        Unit,
-        Unknown,
-    )
+    from fmpy.container_fmu.config import Component, Configuration
 
     from .master import output_columns
-    from .ssp import parameter_table
-    from .units import base_units
 
-    mds = {role: read_model_description(str(fmus[role])) for role in ROLES}
-    comps = {role: Component(name=role, filename=Path(fmus[role]), modelDescription=mds[role])
-             for role in ROLES}
+    mds = {role: read_model_description(str(files[role])) for role in system.roles}
+    comps = {role: Component(name=role, filename=Path(files[role]), modelDescription=mds[role])
+             for role in system.roles}
     var = {role: {v.name: v for v in md.modelVariables} for role, md in mds.items()}
-
-    variables = [ModelVariable(name="time", type="Real", causality="independent",
-                               variability="continuous", description="simulation time",
-                               canHandleMultipleSetPerTimeInstant=False)]
-    mappings: dict = {}
-
-    def add(v, targets) -> None:
-        variables.append(v)
-        mappings[v] = targets
-
-    steer = var["vehicle"]["steer"]
-    add(ModelVariable(name="steer", type="Real", causality="input", variability="continuous",
-                      description=steer.description, unit="rad", start="0.0"),
-        [(comps["vehicle"], steer)])
-    for name, value, unit in parameter_table(scenario, fmus):
-        role, pname = name.split(".", 1)
-        inner = var[role][pname]
-        add(ModelVariable(name=name, type="Real", causality="parameter", variability="fixed",
-                          initial="exact", description=inner.description, unit=unit,
-                          start=repr(float(value)), canHandleMultipleSetPerTimeInstant=False),
-            [(comps[role], inner)])
+    variables, mappings = _interface(system, comps, var)
     outputs = []
     for role, names in output_columns(
         {role: [v.name for v in md.modelVariables if v.causality == "output"]
          for role, md in mds.items()}).items():
         for inner_name, name in names.items():
             inner = var[role][inner_name]
-            v = ModelVariable(name=name, type="Real", causality="output",
-                              variability="continuous", initial="calculated",
-                              description=f"{role}: {inner.description or inner_name}",
-                              unit=inner.unit, canHandleMultipleSetPerTimeInstant=False)
-            add(v, [(comps[role], inner)])
+            v = _variable(name, "output", inner.unit, f"{role}: {inner.description or inner_name}")
+            variables.append(v)
+            mappings[v] = [(comps[role], inner)]
             outputs.append(v)
+    md = _model_description(system, mds, variables, outputs)
+    return Configuration(parallelDoStep=False, modelDescription=md,
+                         components=[comps[r] for r in system.roles],
+                         connections=_connections(system, comps, var),
+                         variableMappings=mappings)
 
-    def link(src: str, dst: str, pairs) -> Connection:
-        # fmpy.container_fmu writes a connection's type from its first connector as is, and
-        # the container library knows only FMI 3 type names: "Real" (FMI 2) must be passed
-        # as "Float64" or the container refuses container.json at instantiation.
-        def f64(v):
-            return evolve(v, type="Float64")
 
-        return Connection(comps[src], [f64(var[src][s]) for s, _ in pairs], comps[dst],
-                          [f64(var[dst][d]) for _, d in pairs])
+def _variable(name: str, causality: str, unit: str | None, description: str,
+              start: str | None = None):
+    from fmpy.model_description import ModelVariable
 
-    links = [link("vehicle", "passenger", conn.VEHICLE_TO_PASSENGER),
-             link("passenger", "svc", conn.PASSENGER_TO_SVC)]
+    if causality == "parameter":
+        return ModelVariable(name=name, type="Real", causality="parameter", variability="fixed",
+                             initial="exact", description=description, unit=unit, start=start,
+                             canHandleMultipleSetPerTimeInstant=False)
+    if causality == "input":
+        return ModelVariable(name=name, type="Real", causality="input", variability="continuous",
+                             description=description, unit=unit, start=start)
+    return ModelVariable(name=name, type="Real", causality="output", variability="continuous",
+                         initial="calculated", description=description, unit=unit,
+                         canHandleMultipleSetPerTimeInstant=False)
 
-    units = sorted({v.unit for v in variables if v.unit})
+
+def _interface(system: ExportSystem, comps: dict, var: dict) -> tuple[list, dict]:
+    """time, the open inputs and the parameters, with their mappings to the components."""
+    from fmpy.model_description import ModelVariable
+
+    variables = [ModelVariable(name="time", type="Real", causality="independent",
+                               variability="continuous", description="simulation time",
+                               canHandleMultipleSetPerTimeInstant=False)]
+    mappings: dict = {}
+    for name, unit in system.inputs:
+        targets = [(comps[lk.dst_role], var[lk.dst_role][lk.dst]) for lk in system.links
+                   if lk.src_role is None and lk.src == name]
+        v = _variable(name, "input", unit, targets[0][1].description, start="0.0")
+        variables.append(v)
+        mappings[v] = targets
+    for name, value, unit in parameter_rows(system):
+        role, pname = name.split(".", 1)
+        inner = var[role][pname]
+        v = _variable(name, "parameter", unit, inner.description, start=repr(float(value)))
+        variables.append(v)
+        mappings[v] = [(comps[role], inner)]
+    return variables, mappings
+
+
+def _connections(system: ExportSystem, comps: dict, var: dict) -> list:
+    """One Connection per pair of components, every link between them."""
+    from attrs import evolve
+    from fmpy.container_fmu.config import Connection
+
+    pairs: dict[tuple[str, str], list] = {}
+    for lk in system.links:
+        if lk.src_role and lk.dst_role:
+            pairs.setdefault((lk.src_role, lk.dst_role), []).append(lk)
+
+    # fmpy.container_fmu writes a connection's type from its first connector as is, and the
+    # container library knows only FMI 3 type names: "Real" (FMI 2) must be passed as
+    # "Float64" or the container refuses container.json at instantiation.
+    def f64(v):
+        return evolve(v, type="Float64")
+
+    return [Connection(comps[src], [f64(var[src][lk.src]) for lk in links], comps[dst],
+                       [f64(var[dst][lk.dst]) for lk in links])
+            for (src, dst), links in pairs.items()]
+
+
+def _model_description(system: ExportSystem, mds: dict, variables: list, outputs: list):
+    from fmpy.model_description import (
+        BaseUnit,
+        CoSimulation,
+        DefaultExperiment,
+        ModelDescription,
+        Unit,
+        Unknown,
+    )
+
+    from .units import base_units
+
+    scenario = system.scenario
     unit_defs = []
-    for u in units:
+    for u in sorted({v.unit for v in variables if v.unit}):
         factor, exps = base_units(u)
         unit_defs.append(Unit(name=u, baseUnit=BaseUnit(factor=factor, **exps)))
     digest = hashlib.sha256()
-    for role in ROLES:
+    for role in system.roles:
         digest.update(mds[role].guid.encode())
+        digest.update(hashlib.sha256(system.payload[role]).digest())
     for v in variables:
         digest.update(f"{v.name}={v.start}\n".encode())
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, digest.hexdigest())) + "}"
     md = ModelDescription(
         fmiVersion="2.0", modelName=MODEL_NAME, instantiationToken=guid,
-        description=f"vehicle -> passenger -> SVC ({scenario.name}), FMPy container FMU",
+        description=f"{' -> '.join(system.roles)} ({scenario.name}), FMPy container FMU",
         generationTool="mscosim (fmpy.container_fmu)",
         unitDefinitions=unit_defs,
         defaultExperiment=DefaultExperiment(startTime="0.0", stopTime=repr(scenario.duration),
@@ -136,23 +170,24 @@ def configuration(scenario: Scenario, fmus: dict[str, Path]):
     )
     md.outputs = [Unknown(variable=v) for v in outputs]
     md.initialUnknowns = [Unknown(variable=v) for v in outputs]
-    return Configuration(parallelDoStep=False, modelDescription=md,
-                         components=[comps[r] for r in ROLES], connections=links,
-                         variableMappings=mappings)
+    return md
 
 
 def build_container(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
-                    build: bool = True) -> Path:
+                    build: bool = True, open_inputs: bool = False) -> Path:
     """Write the container FMU of ``scenario`` to ``out``."""
     from fmpy.container_fmu.cli import create_container_fmu
 
-    from .ssp import export_inputs
-
-    scenario, fmus = export_inputs(scenario, fmu_dir, build)
-    config = configuration(scenario, fmus)
+    system = build_system(scenario, fmu_dir, build, open_inputs)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="mscosim_container_") as tmp:
+        files = {}
+        for role in system.roles:  # the FMUs as shipped (a source carries its table)
+            files[role] = Path(tmp) / "fmus" / system.file_name(role)
+            files[role].parent.mkdir(exist_ok=True)
+            files[role].write_bytes(system.payload[role])
+        config = configuration(system, files)
         unzipdir = Path(tmp) / "container"
         unzipdir.mkdir()  # create_container_fmu wipes and recreates this folder
         target = Path(tmp) / "container.fmu"
@@ -191,14 +226,17 @@ def steer_signal(scenario: Scenario, step: float | None = None, lead: float = 0.
 def simulate(path: Path, scenario: Scenario, step: float | None = None, lead: float = 0.0,
              outputs: list[str] | None = None, start_values: dict | None = None
              ) -> pd.DataFrame:
-    """Run the container FMU with ``fmpy.simulate_fmu``, steering from the scenario."""
-    from fmpy import simulate_fmu
+    """Run the container FMU with ``fmpy.simulate_fmu``; an open-input container gets the
+    scenario's steering (shifted by ``lead``), a self-contained one no input."""
+    from fmpy import read_model_description, simulate_fmu
 
     h = scenario.step if step is None else step
+    md = read_model_description(str(path), validate=False)
+    has_steer = any(v.name == "steer" and v.causality == "input" for v in md.modelVariables)
     result = simulate_fmu(str(path), start_time=0.0, stop_time=scenario.duration,
                           step_size=h, output_interval=h, fmi_type="CoSimulation",
-                          input=steer_signal(scenario, h, lead), output=outputs,
-                          start_values=start_values or {})
+                          input=steer_signal(scenario, h, lead) if has_steer else None,
+                          output=outputs, start_values=start_values or {})
     return pd.DataFrame({name: result[name] for name in result.dtype.names})
 
 
@@ -212,11 +250,13 @@ def _cmd_container(args: argparse.Namespace) -> int:
     if args.step:
         scenario = scenario.replace(step=args.step,
                                     output_interval=max(args.step, scenario.output_interval))
-    out = build_container(scenario, Path(args.out), Path(args.fmus) if args.fmus else None)
+    out = build_container(scenario, Path(args.out), Path(args.fmus) if args.fmus else None,
+                          open_inputs=args.open_inputs)
     from fmpy.validation import validate_fmu
 
     problems = validate_fmu(str(out))
-    print(f"wrote {out}: FMI 2.0 co-simulation, input steer (rad), fixed internal step "
+    how = "input steer (rad)" if args.open_inputs else "self-contained (no input)"
+    print(f"wrote {out}: FMI 2.0 co-simulation, {how}, fixed internal step "
           f"{scenario.step:g} s, parameters of {scenario.name}")
     print("fmpy validate: " + ("no problems found" if not problems else "; ".join(problems)))
     return 0 if not problems else 1
@@ -229,4 +269,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--out", required=True, help="FMU to write, e.g. MotionSickness.fmu")
     p.add_argument("--step", type=float, help="internal step (s, default the scenario's)")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("--open-inputs", action="store_true",
+                   help="expose steer as an input for the host to drive, instead of the "
+                        "command source inside the container")
     p.set_defaults(func=_cmd_container)

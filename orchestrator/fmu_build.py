@@ -74,6 +74,8 @@ FMUS: tuple[FmuSpec, ...] = (
     FmuSpec("PassengerDriver", "passenger_driver", "passenger_driver_slave.py", 0.01, 20.0,
             extra_packages=("passenger_rigid", "passenger_fmu")),
     FmuSpec("Driver", "route_driver", "route_driver_slave.py", 0.01, 20.0),
+    FmuSpec("ScenarioCommands", "scenario_commands", "scenario_commands_slave.py", 0.01,
+            20.0),
     FmuSpec("PassiveController", "controller_passive", "passive_controller_slave.py", 0.05,
             20.0, extra_packages=("controller_common",)),
     FmuSpec("ActiveRollController", "controller_active_roll", "active_roll_controller_slave.py",

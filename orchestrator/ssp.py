@@ -2,18 +2,20 @@
 
 ``mscosim export-ssp SCENARIO.toml -o system.ssp`` writes::
 
-    SystemStructure.ssd        the three components, their one-way wiring, a DefaultExperiment
+    SystemStructure.ssd        the components, their one-way wiring, a DefaultExperiment
+    resources/ScenarioCommands.fmu   the command source (scenario_commands/), or
+    resources/Driver.fmu             the route driver for a scenario with a [route]
     resources/Vehicle.fmu      the FMUs as built by ``mscosim build``
     resources/Passenger12DOF.fmu   (or the scenario's passenger FMU)
     resources/SVC.fmu
-    resources/parameters.ssv   every FMU parameter with its unit, the scenario's values on top
-    resources/steer.csv        the scenario's steering angle (time s, steer rad) on its step grid
+    resources/parameters.ssv   every Real FMU parameter with its unit, the scenario's values on top
 
-The steering. SSP 1.0 has no signal sources, so the system keeps ``steer`` as a top-level input
-connector wired to ``vehicle.steer``. FMPy's ``simulate_ssp(..., input={"steer": f})`` feeds
-such a connector from a Python function of time; another SSP tool reads it from
-``resources/steer.csv`` or connects its own source. A source FMU would have tied the archive to
-one steering and added a fourth pythonfmu FMU for a function FMPy already offers.
+The system is self-contained (:mod:`orchestrator.export_system`): the command source's table
+(the steering, the speed profile) or the driver's road ships inside its FMU, so FMPy's
+``simulate_ssp`` runs the archive with nothing but its parameter set. ``open_inputs=True``
+(``--open-inputs``) writes the earlier archive instead: ``steer`` a top-level input connector
+wired to ``vehicle.steer``, for the host to drive (``simulate_ssp(..., input={"steer": f})``),
+and ``resources/steer.csv`` with the scenario's steering (time s, steer rad).
 
 Only the connected inputs of each FMU appear as connectors: FMPy's reader pairs every input
 connector with a connection and fails on one left open. The vehicle's seat-reaction inputs
@@ -26,10 +28,11 @@ Two consequences, handled by :func:`simulate`:
 
 * a result row labelled ``t`` holds the outputs at ``t + h`` (read after ``doStep(t, h)``), and
   there is no row for ``t = 0``;
-* the top-level input is sampled at ``t`` and reaches the vehicle one step later, so the
-  vehicle sees ``steer(t - h)`` where the orchestrator's masters give it ``steer(t + h)``
-  (two steps). ``lead=2*h`` compensates that; every connector starts at 0 before the first
-  step (the SVC's ``f_z`` sees 0 instead of 9.81 m/s² for one step).
+* every link adds one step of delay and every connector starts at 0 before the first step
+  (the SVC's ``f_z`` sees 0 instead of 9.81 m/s^2 for one step, the driver a car at rest).
+  With open inputs, the top-level input is sampled at ``t`` and reaches the vehicle one step
+  later, so the vehicle sees ``steer(t - h)`` where the orchestrator's masters give it
+  ``steer(t + h)`` (two steps): ``lead=2*h`` compensates that.
 """
 
 from __future__ import annotations
@@ -43,9 +46,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import connections as conn
-from .connections import ROLES
 from .errors import UserError
+from .export_system import SYSTEM_OUTPUTS, ExportSystem, build_system, parameter_rows
 from .scenario import Scenario
 
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -55,36 +57,6 @@ SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 #: Resource paths inside the archive.
 PARAMETERS_SSV = "resources/parameters.ssv"
 STEER_CSV = "resources/steer.csv"
-
-#: Outputs exposed as connectors of the top-level system (all FMU outputs are connectors of
-#: their components as well).
-SYSTEM_OUTPUTS: tuple[tuple[str, str], ...] = (
-    ("vehicle", "lat_acc"), ("vehicle", "roll"), ("vehicle", "yaw_rate"),
-    ("passenger", "head_roll"), ("passenger", "head_roll_rel"),
-    ("svc", "msi"), ("svc", "conflict"),
-)
-
-
-def parameter_table(scenario: Scenario, fmus: dict[str, Path]) -> list[tuple[str, float, str]]:
-    """(hierarchical name, value, unit) of every FMU parameter: the scenario's value where it
-    gives one, else the FMU's start value. A scenario value the FMU has no parameter for is an
-    error (it would be silently ignored by an SSP tool)."""
-    from fmpy import read_model_description
-
-    from .master import role_parameters
-
-    rows: list[tuple[str, float, str]] = []
-    for role, values in role_parameters(scenario).items():
-        md = read_model_description(str(fmus[role]), validate=False)
-        params = {v.name: v for v in md.modelVariables if v.causality == "parameter"}
-        unknown = sorted(set(values) - set(params))
-        if unknown:
-            raise UserError(f"{fmus[role].name} has no parameter {', '.join(unknown)} "
-                            f"(given by the scenario for the {role})")
-        for name, var in params.items():
-            value = float(values[name]) if name in values else float(var.start)
-            rows.append((f"{role}.{name}", value, var.unit or "1"))
-    return rows
 
 
 # -- XML ------------------------------------------------------------------------------------
@@ -114,18 +86,18 @@ def ssv_xml(rows: list[tuple[str, float, str]], name: str) -> bytes:
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 
 
-def ssd_xml(scenario: Scenario, fmus: dict[str, Path], system_name: str = "MotionSickness"
-            ) -> bytes:
-    """The SystemStructure.ssd of a scenario (components under resources/)."""
+def ssd_xml(system: ExportSystem, system_name: str = "MotionSickness") -> bytes:
+    """The SystemStructure.ssd of an exported system (components under resources/)."""
     from fmpy import read_model_description
     from lxml import etree
 
+    scenario = system.scenario
     ssd, ssc = f"{{{SSD_NS}}}", f"{{{SSC_NS}}}"
     root = etree.Element(ssd + "SystemStructureDescription",
                          nsmap={"ssd": SSD_NS, "ssc": SSC_NS}, version="1.0",
                          name=scenario.name, generationTool="mscosim")
-    system = etree.SubElement(root, ssd + "System", name=system_name,
-                              description=scenario.description or scenario.name)
+    el_system = etree.SubElement(root, ssd + "System", name=system_name,
+                                 description=scenario.description or scenario.name)
     units: set[str] = set()
 
     def connector(parent, name: str, kind: str, unit: str) -> None:
@@ -133,46 +105,39 @@ def ssd_xml(scenario: Scenario, fmus: dict[str, Path], system_name: str = "Motio
         etree.SubElement(c, ssc + "Real", unit=unit)
         units.add(unit)
 
-    mds = {role: read_model_description(str(fmus[role]), validate=False) for role in ROLES}
+    mds = {role: read_model_description(str(system.fmus[role]), validate=False)
+           for role in system.roles}
     var_units = {role: {v.name: (v.unit or "1") for v in md.modelVariables}
                  for role, md in mds.items()}
-    inputs = {
-        "vehicle": ["steer"],
-        "passenger": [d for _, d in conn.VEHICLE_TO_PASSENGER],
-        "svc": [d for _, d in conn.PASSENGER_TO_SVC],
-    }
-    # The top-level interface: the steering input and a few outputs.
-    connectors = etree.SubElement(system, ssd + "Connectors")
-    connector(connectors, "steer", "input", "rad")
-    for role, name in SYSTEM_OUTPUTS:
+    # The top-level interface: the open inputs (if any) and a few outputs.
+    connectors = etree.SubElement(el_system, ssd + "Connectors")
+    for name, unit in system.inputs:
+        connector(connectors, name, "input", unit)
+    for role, name in system.outputs:
         connector(connectors, name, "output", var_units[role][name])
     # ParameterBindings precede Elements in the schema (TElement before TSystem's sequence).
-    bindings = etree.SubElement(system, ssd + "ParameterBindings")
+    bindings = etree.SubElement(el_system, ssd + "ParameterBindings")
     etree.SubElement(bindings, ssd + "ParameterBinding", source=PARAMETERS_SSV)
 
-    elements = etree.SubElement(system, ssd + "Elements")
-    for role in ROLES:
+    elements = etree.SubElement(el_system, ssd + "Elements")
+    for role in system.roles:
         comp = etree.SubElement(elements, ssd + "Component", name=role,
-                                source=f"resources/{fmus[role].name}",
+                                source=f"resources/{system.file_name(role)}",
                                 type="application/x-fmu-sharedlibrary")
         cons = etree.SubElement(comp, ssd + "Connectors")
-        for name in inputs[role]:
+        for name in system.connected_inputs(role):
             connector(cons, name, "input", var_units[role][name])
         for v in mds[role].modelVariables:
             if v.causality == "output":
                 connector(cons, v.name, "output", var_units[role][v.name])
 
-    links = [(None, "steer", "vehicle", "steer")]
-    links += [("vehicle", s, "passenger", d) for s, d in conn.VEHICLE_TO_PASSENGER]
-    links += [("passenger", s, "svc", d) for s, d in conn.PASSENGER_TO_SVC]
-    links += [(role, name, None, name) for role, name in SYSTEM_OUTPUTS]
-    cons = etree.SubElement(system, ssd + "Connections")
-    for start_el, start_c, end_el, end_c in links:
-        attrs = {"startConnector": start_c, "endConnector": end_c}
-        if start_el:
-            attrs["startElement"] = start_el
-        if end_el:
-            attrs["endElement"] = end_el
+    cons = etree.SubElement(el_system, ssd + "Connections")
+    for link in system.links:
+        attrs = {"startConnector": link.src, "endConnector": link.dst}
+        if link.src_role:
+            attrs["startElement"] = link.src_role
+        if link.dst_role:
+            attrs["endElement"] = link.dst_role
         etree.SubElement(cons, ssd + "Connection", attrs)
 
     _unit_elements(root, units, SSD_NS)
@@ -190,45 +155,21 @@ def steer_csv(scenario: Scenario) -> bytes:
     return buf.getvalue().encode()
 
 
-def export_inputs(scenario: Scenario, fmu_dir: Path | None, build: bool
-                  ) -> tuple[Scenario, dict[str, Path]]:
-    """What an export of the one-way system needs: the scenario with its steering resolved
-    and the FMU of each role (built first when ``build``)."""
-    from . import fmu_build
-    from .master import prepare_steering, role_fmus
-
-    if scenario.route is not None:  # the driver is not part of the exported system yet
-        raise UserError(f"{scenario.name}: a scenario with a [route] cannot be exported yet "
-                        "(the driver FMU is not in the system); run it with `mscosim run`")
-    if scenario.coupling != "one-way":
-        raise UserError(f"{scenario.source or scenario.name}: coupling = {scenario.coupling!r}; "
-                        "only the one-way wiring is exported (vehicle -> passenger -> SVC); "
-                        "set coupling = \"one-way\"")
-    scenario = prepare_steering(scenario)
-    fmu_dir = Path(fmu_dir) if fmu_dir is not None else fmu_build.default_fmu_dir()
-    if build:
-        fmu_build.ensure_fmus(fmu_dir)
-    fmus = role_fmus(scenario, fmu_dir)
-    # Both formats file each FMU under its name (the container under its stem).
-    stems = [p.stem for p in fmus.values()]
-    if len(set(stems)) != len(stems):
-        raise UserError(f"two roles use FMUs of the same name ({', '.join(stems)}); rename one")
-    return scenario, fmus
-
-
 def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
-               build: bool = True) -> Path:
+               build: bool = True, open_inputs: bool = False) -> Path:
     """Write the SSP archive of ``scenario`` to ``out`` and check it with FMPy's reader."""
     from . import fmu_build
 
-    scenario, fmus = export_inputs(scenario, fmu_dir, build)
+    system = build_system(scenario, fmu_dir, build, open_inputs)
+    scenario = system.scenario
     entries = {
-        "SystemStructure.ssd": ssd_xml(scenario, fmus),
-        PARAMETERS_SSV: ssv_xml(parameter_table(scenario, fmus), f"{scenario.name} parameters"),
-        STEER_CSV: steer_csv(scenario),
+        "SystemStructure.ssd": ssd_xml(system),
+        PARAMETERS_SSV: ssv_xml(parameter_rows(system), f"{scenario.name} parameters"),
     }
-    for path in fmus.values():
-        entries[f"resources/{path.name}"] = path.read_bytes()
+    if open_inputs:
+        entries[STEER_CSV] = steer_csv(scenario)
+    for role in system.roles:
+        entries[f"resources/{system.file_name(role)}"] = system.payload[role]
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     part = out.with_name(out.name + ".part")
@@ -280,15 +221,19 @@ def simulate(path: Path, scenario: Scenario, step: float, stop_time: float | Non
 
     Returns a DataFrame on the true time grid: FMPy's row ``t`` (outputs after
     ``doStep(t, h)``) becomes time ``t + h``; FMPy's loop may add one step past the stop time
-    through rounding, which is dropped. ``lead`` shifts the steering (see the module doc).
+    through rounding, which is dropped. A self-contained archive runs without input; an
+    open-input one gets the scenario's steering, shifted by ``lead`` (see the module doc).
     """
     from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssd
 
     stop = float(scenario.duration if stop_time is None else stop_time)
     n = int(round(stop / step))
+    inputs = {c.name for c in read_ssd(str(path), validate=False).system.connectors
+              if c.kind == "input"}
+    feed = {"steer": steer_input(scenario, lead)} if "steer" in inputs else {}
     result = simulate_ssp(str(path), start_time=0.0, stop_time=(n - 0.5) * step,
-                          step_size=step, parameter_set=read_parameter_set(path),
-                          input={"steer": steer_input(scenario, lead)})
+                          step_size=step, parameter_set=read_parameter_set(path), input=feed)
     df = pd.DataFrame({name: result[name] for name in result.dtype.names})
     df["time"] = (np.arange(len(df)) + 1) * step
     return df
@@ -297,14 +242,20 @@ def simulate(path: Path, scenario: Scenario, step: float, stop_time: float | Non
 # -- command line ---------------------------------------------------------------------------
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
+    from fmpy.ssp.ssd import find_components, read_ssd
+
     from .scenario import load
 
     scenario = load(args.scenario)
     if args.duration:
         scenario = scenario.replace(duration=args.duration)
-    out = export_ssp(scenario, Path(args.out), Path(args.fmus) if args.fmus else None)
-    print(f"wrote {out} (SSP 1.0: {', '.join(ROLES)}; parameters in {PARAMETERS_SSV}, "
-          f"steering in {STEER_CSV}); read back with FMPy: valid")
+    out = export_ssp(scenario, Path(args.out), Path(args.fmus) if args.fmus else None,
+                     open_inputs=args.open_inputs)
+    names = [c.name for c in find_components(read_ssd(str(out), validate=False).system)]
+    how = (f"open input steer (rad), the steering in {STEER_CSV}" if args.open_inputs
+           else "self-contained: no input")
+    print(f"wrote {out} (SSP 1.0: {', '.join(names)}; {how}; parameters in "
+          f"{PARAMETERS_SSV}); read back with FMPy: valid")
     print("run it with orchestrator.ssp.simulate or fmpy.ssp.simulation.simulate_ssp "
           "(docs/ssp.md)")
     return 0
@@ -316,8 +267,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--out", required=True, help="archive to write, e.g. system.ssp")
     p.add_argument("--duration", type=float, help="override the ride length (s)")
     p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("--open-inputs", action="store_true",
+                   help="leave steer as an input of the system for the host to drive, "
+                        "instead of the command source inside the archive")
     p.set_defaults(func=_cmd_export_ssp)
 
 
-__all__ = ["export_ssp", "validate_ssp", "simulate", "read_parameter_set", "steer_input",
-           "register"]
+__all__ = ["SYSTEM_OUTPUTS", "export_ssp", "validate_ssp", "simulate", "read_parameter_set",
+           "steer_input", "register"]

@@ -62,6 +62,13 @@ class DriverParams:
     """m/s^2. Largest commanded acceleration (a mid-size car's full throttle at town speeds)."""
     max_decel: float = 8.0
     """m/s^2. Largest commanded deceleration (near the tyres' grip on dry asphalt)."""
+    initial_speed: float = 0.0
+    """m/s. The car's speed at t = 0, taken in the first step instead of the ``speed`` input
+    when > 0: a master that starts its connections at 0 (FMPy's SSP master) or copies them
+    before the vehicle has computed its outputs (FMPy's container) shows the driver a car at
+    rest in its first step, and the speed controller would fill its delay line with full
+    throttle. 0 trusts the input (the orchestrator initialises the driver from the vehicle's
+    outputs)."""
 
     def validate(self) -> DriverParams:
         for f in fields(self):
@@ -206,6 +213,8 @@ class DriverModel:
     def step(self, x: Array, u0: Array, u1: Array, h: float) -> Array:
         """One step: u1 is the car's pose the driver sees now (the master feeds it the
         previous step's vehicle outputs); the commands leave the delay line ``delay`` later."""
+        if len(x) == 2 and self.p.initial_speed > 0:  # the first step (see initial_speed)
+            u1 = np.array([*u1[:3], self.p.initial_speed, *u1[4:]])
         station = project(self.route, u1[0], u1[1], float(x[0]))[0]
         integral = float(x[1])
         error = self._lookup(self.route.speed, station) - u1[3]

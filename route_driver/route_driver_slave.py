@@ -4,12 +4,15 @@ Inputs are the vehicle's pose and motion in earth axes (``x``, ``y``, ``yaw``, `
 ``yaw_rate``); outputs ``steer`` (front road-wheel angle) and ``ax_cmd`` (commanded
 longitudinal acceleration) plus ``tracking_error``, ``station`` and ``speed_target``. The
 route is the String parameter ``route``: the CSV table of route_driver.core.RouteTable, so a
-scenario swaps roads without rebuilding the FMU.
+scenario swaps roads without rebuilding the FMU. Left empty, the FMU reads the table from
+``resources/route.csv`` in its own archive: an exported system (SSP, container) ships its road
+that way, since FMPy's SSP master sets no String parameters.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 from pythonfmu import Fmi2Causality, Fmi2Variability, String
 
@@ -17,9 +20,12 @@ from fmi_slave.core_slave import CoreSlave, Var
 from route_driver.core import DriverModel, DriverParams, RouteTable
 
 _DEFAULTS = DriverParams()
+#: The route table read from the FMU's resources when the String parameter is empty.
+ROUTE_FILE = "route.csv"
 _UNITS = {"preview_time": "s", "min_lookahead": "m", "reaction_delay": "s", "wheelbase": "m",
           "cg_to_rear_axle": "m", "understeer_gradient": "rad.s2/m", "max_steer": "rad",
-          "speed_kp": "1/s", "speed_ki": "1/s2", "max_accel": "m/s2", "max_decel": "m/s2"}
+          "speed_kp": "1/s", "speed_ki": "1/s2", "max_accel": "m/s2", "max_decel": "m/s2",
+          "initial_speed": "m/s"}
 _DESCRIPTIONS = {
     "preview_time": "look-ahead time of pure pursuit (L_d = U t_p)",
     "min_lookahead": "shortest look-ahead distance",
@@ -32,6 +38,8 @@ _DESCRIPTIONS = {
     "speed_ki": "speed controller integral gain",
     "max_accel": "largest commanded acceleration",
     "max_decel": "largest commanded deceleration",
+    "initial_speed": "car's speed at t = 0, used in the first step instead of the input "
+                     "(0: the input; for masters that start connections at 0)",
 }
 
 
@@ -77,4 +85,8 @@ class Driver(CoreSlave):
         return DriverParams(**values).validate()
 
     def make_model(self, params: DriverParams) -> DriverModel:
-        return DriverModel(params, RouteTable.from_text(self.route))
+        text = self.route
+        if not text:  # an exported system's driver carries its road (docs/ssp.md)
+            path = Path(self.resources) / ROUTE_FILE
+            text = path.read_text(encoding="utf-8") if path.is_file() else ""
+        return DriverModel(params, RouteTable.from_text(text))

@@ -135,8 +135,9 @@ def test_route_scenarios_refuse_the_reference_and_the_exports(tmp_path):
     s = _straight(30.0)
     with pytest.raises(UserError, match="no driver"):
         run_reference(s)
-    with pytest.raises(UserError, match="cannot be exported"):
-        export_ssp(s, tmp_path / "x.ssp", build=False)
+    # Exported self-contained (tests/test_exports_self_contained.py), not with open inputs.
+    with pytest.raises(UserError, match="without --open-inputs"):
+        export_ssp(s, tmp_path / "x.ssp", build=False, open_inputs=True)
 
 
 def test_cli_runs_a_route_and_swaps_the_driver(tmp_path, fmu_dir, capsys):

@@ -1,4 +1,5 @@
-"""SSP export and the container FMU, run by FMPy and compared with the orchestrator.
+"""SSP export and the container FMU with open inputs (the host drives ``steer``), run by FMPy
+and compared with the orchestrator (the self-contained variant: test_exports_self_contained.py).
 
 FMPy's SSP master and the container FMU both step Jacobi-style. Against the orchestrator's
 Gauss-Seidel master their results converge at first order in the step; against its Jacobi
@@ -54,7 +55,7 @@ def orchestrated(fmu_dir):
 @pytest.fixture(scope="module")
 def ssp_file(fmu_dir, tmp_path_factory):
     return ssp.export_ssp(_scenario(), tmp_path_factory.mktemp("ssp") / "system.ssp",
-                          fmu_dir, build=False)
+                          fmu_dir, build=False, open_inputs=True)
 
 
 def test_ssp_archive_reads_back(ssp_file):
@@ -113,7 +114,7 @@ def test_ssp_converges_to_orchestrator(ssp_file, orchestrated):
 def container_fmus(fmu_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("container")
     return {h: container.build_container(_scenario(h), out / f"MS_{h:g}.fmu", fmu_dir,
-                                         build=False) for h in (0.02, 0.01)}
+                                         build=False, open_inputs=True) for h in (0.02, 0.01)}
 
 
 def test_container_valid_with_scenario_start_values(container_fmus):
