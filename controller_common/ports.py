@@ -1,9 +1,9 @@
 """The controller port (docs/controllers.md): vehicle motion in, actuator commands out.
 
 The master feeds a controller the vehicle's outputs of the previous communication step (a
-sampled controller, one step of delay) and feeds its commands to the vehicle (the anti-roll
-moment) and to the seat (the tilt) for the next step. ``orchestrator.connections`` builds the
-controller role's port contract from these tables.
+sampled controller, one step of delay) and feeds its commands to the vehicle inputs of the same
+names (the anti-roll moment; the tilt of the seat the vehicle carries) for the next step.
+``orchestrator.connections`` builds the controller role's port contract from these tables.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ CONTROLLER_INPUTS: dict[str, tuple[str, str]] = {
 CONTROLLER_OUTPUTS: dict[str, tuple[str, str]] = {
     "roll_moment_cmd": ("N.m", "active anti-roll moment on the body about +x, reacted by the "
                                "axles"),
-    "seat_tilt_cmd": ("rad", "seat roll relative to the body about x through the seat point "
+    "seat_tilt_cmd": ("rad", "seat roll relative to the body about the vehicle's tilt axis "
                              "(positive right side down)"),
 }
 """(unit, description) of each command; a controller drives one or both, the other stays 0."""

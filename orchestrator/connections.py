@@ -20,6 +20,18 @@ VEHICLE_TO_PASSENGER: tuple[tuple[str, str], ...] = tuple(
                               "roll_acc", "yaw_rate", "seat_ax", "pitch", "pitch_rate",
                               "pitch_acc")
 )
+#: A vehicle with a tilting seat (the input seat_tilt_cmd) gives the seat port in the tilted
+#: seat's axes as outputs ``tilted_<name>``; those feed the passenger where the vehicle has them.
+TILTED_PREFIX = "tilted_"
+
+
+def seat_port_sources(vehicle_outputs) -> list[str]:
+    """The vehicle output feeding each passenger input of VEHICLE_TO_PASSENGER (in order):
+    ``tilted_<name>`` where the vehicle has it, else ``<name>``."""
+    return [TILTED_PREFIX + s if TILTED_PREFIX + s in vehicle_outputs else s
+            for s, _ in VEHICLE_TO_PASSENGER]
+
+
 PASSENGER_TO_SVC: tuple[tuple[str, str], ...] = (
     ("head_fx", "f_x"), ("head_fy", "f_y"), ("head_fz", "f_z"),
     ("head_wx", "omega_x"), ("head_wy", "omega_y"), ("head_wz", "omega_z"),
@@ -37,7 +49,8 @@ DRIVER_COMMANDS: tuple[tuple[str, str], ...] = (("steer", "steer"), ("ax_cmd", "
 ROLE_STRINGS: dict[str, tuple[str, ...]] = {"driver": ("route",)}
 
 #: The optional controller (docs/controllers.md): vehicle outputs in, by name, sampled one step
-#: before; its commands out. roll_moment_cmd goes to the vehicle, seat_tilt_cmd to the seat.
+#: before; its commands out to the vehicle inputs of the same names (roll_moment_cmd, and
+#: seat_tilt_cmd, the tilting seat the vehicle carries).
 VEHICLE_TO_CONTROLLER: tuple[tuple[str, str], ...] = tuple((n, n) for n in CONTROLLER_INPUTS)
 CONTROLLER_COMMANDS: tuple[str, ...] = tuple(CONTROLLER_OUTPUTS)
 

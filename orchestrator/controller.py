@@ -8,11 +8,12 @@ vehicle for the step t_k -> t_k + h. The loop therefore has one communication st
 order with the controller first would be the same, and the vehicle cannot be stepped before
 its command is known without a rollback pythonfmu FMUs lack.
 
-- ``roll_moment_cmd`` is connected to the vehicle input of that name.
-- ``seat_tilt_cmd`` tilts the seat relative to the body about x through the seat point; the
-  master hands the passenger the seat port in the tilted seat's axes (:func:`tilt_seat_port`):
-  accelerations and velocities rotated by the tilt, roll = body roll + tilt (so gravity is
-  rotated by both), rates and accelerations of the tilt added to the body's.
+- ``roll_moment_cmd`` and ``seat_tilt_cmd`` are connected to the vehicle inputs of those
+  names. The vehicle carries the tilting seat (vehicle_fmu/seat.py, docs/vehicle.md): it tilts
+  the seat about its tilt axis, derives the tilt's rate and acceleration and gives the seat
+  port in the tilted seat's axes (``tilted_*`` outputs), which the master hands the passenger
+  (:func:`orchestrator.connections.seat_port_sources`). A vehicle FMU without the
+  ``seat_tilt_cmd`` input cannot tilt: a non-zero tilt command then stops the ride.
 - Commands beyond the vehicle's stated limits (:data:`VEHICLE_LIMITS`) are clipped and the
   clipped time is reported (``actuator_clipped_s``); a NaN command stops the ride with a
   message naming the controller, and the rows computed so far are kept.
@@ -40,9 +41,6 @@ moment that holds the body flat at 0.5 g, m_s (h_cg - h_rc) 0.5 g = 2.96 kN.m, a
 what two axle stabilisers deliver), rad for the seat tilt (28.6 deg, the tilting seat's
 stroke, chosen in docs/controllers.md to follow CASE2-2's 0.5 g at full compensation)."""
 
-SEAT_TILT_COLUMNS: tuple[str, ...] = ("seat_tilt", "seat_tilt_rate", "seat_tilt_acc")
-
-
 class ControllerError(RuntimeError):
     """A controller's command the master refuses (NaN)."""
 
@@ -62,20 +60,8 @@ def parse(source: str, table: Mapping[str, Any], numbers: Callable[..., dict[str
             "controller": numbers(source, "controller.parameters", table.get("parameters", {}))}
 
 
-def tilt_seat_port(values: Sequence[float], tilt: Sequence[float]) -> list[float]:
-    """The seat port (order of connections.VEHICLE_TO_PASSENGER) in the axes of a seat tilted
-    by ``tilt`` = (theta, theta_rate, theta_acc) about x through the seat point."""
-    (vy, vz, ay, az, roll, roll_rate, roll_acc, yaw_rate, ax, pitch, pitch_rate,
-     pitch_acc) = values
-    theta, rate, acc = tilt
-    c, s = math.cos(theta), math.sin(theta)
-    return [c * vy + s * vz, -s * vy + c * vz, c * ay + s * az, -s * ay + c * az,
-            roll + theta, roll_rate + rate, roll_acc + acc, c * yaw_rate - s * pitch_rate,
-            ax, pitch, c * pitch_rate + s * yaw_rate, c * pitch_acc]
-
-
 class ControllerLoop:
-    """The master's side of a controller FMU: wiring, limits, seat tilt state."""
+    """The master's side of a controller FMU: wiring and limits."""
 
     def __init__(self, fmu: Any, name: str, vehicle_outputs: list[str],
                  vehicle_inputs: set[str], h: float) -> None:
@@ -83,22 +69,21 @@ class ControllerLoop:
         idx = {n: i for i, n in enumerate(vehicle_outputs)}
         self._src = [idx[s] for s, _ in conn.VEHICLE_TO_CONTROLLER]
         self.commands = list(conn.CONTROLLER_COMMANDS)
-        # Connected by name: only what the vehicle accepts; the seat tilt is the master's.
+        # Connected by name: only what the vehicle accepts.
         self.vehicle_inputs = [c for c in self.commands if c in vehicle_inputs]
         self._to_vehicle = [self.commands.index(c) for c in self.vehicle_inputs]
+        self._dropped = [i for i, c in enumerate(self.commands) if c not in vehicle_inputs]
         self._set = fmu.real_setter(fmu.vrs([d for _, d in conn.VEHICLE_TO_CONTROLLER]))
         self._get = fmu.real_getter(fmu.vrs(self.commands))
         self._step = fmu.stepper()
         self._limits = [VEHICLE_LIMITS[c] for c in self.commands]
-        self._i_tilt = self.commands.index("seat_tilt_cmd")
         self.clipped_steps = 0
         self.applied = [0.0] * len(self.commands)
-        self.tilt = [0.0, 0.0, 0.0]
 
     def start(self, yv: Sequence[float], stop: float) -> None:
         self._set([yv[i] for i in self._src])
         self.fmu.initialize(0.0, stop)
-        self._apply(self._get(), 0.0, first=True)
+        self._apply(self._get(), 0.0)
 
     def step(self, t: float, yv: Sequence[float]) -> list[float]:
         """Step the controller on the vehicle outputs ``yv`` at ``t``; the vehicle's commands."""
@@ -107,33 +92,30 @@ class ControllerLoop:
         self._apply(self._get(), t + self.h)
         return [self.applied[i] for i in self._to_vehicle]
 
-    def _apply(self, raw: list[float], t: float, first: bool = False) -> None:
+    def _apply(self, raw: list[float], t: float) -> None:
         for name, value in zip(self.commands, raw):
             if not math.isfinite(value):
                 raise ControllerError(
                     f"controller {self.name} commanded {name} = {value} at t = {t:.6g} s; the "
                     "step is refused (fix the controller: its inputs were the vehicle's "
                     "outputs of the step before)")
+        for i in self._dropped:
+            if raw[i] != 0.0:
+                raise ControllerError(
+                    f"controller {self.name} commanded {self.commands[i]} = {raw[i]:.6g} at "
+                    f"t = {t:.6g} s, but the vehicle FMU has no input of that name; use a "
+                    "vehicle FMU with it (fmus/Vehicle.fmu) or a controller that leaves it 0")
         clipped = [min(max(v, -lim), lim) for v, lim in zip(raw, self._limits)]
         if clipped != raw:
             self.clipped_steps += 1
-        theta = clipped[self._i_tilt]
-        rate = 0.0 if first else (theta - self.tilt[0]) / self.h
-        acc = 0.0 if first else (rate - self.tilt[1]) / self.h
-        self.applied, self.tilt = clipped, [theta, rate, acc]
-
-    def seat(self, values: list[float]) -> list[float]:
-        """The seat port the passenger gets: as the vehicle gave it while the seat is level."""
-        if self.tilt[0] == 0.0 and self.tilt[1] == 0.0 and self.tilt[2] == 0.0:
-            return values
-        return tilt_seat_port(values, self.tilt)
+        self.applied = clipped
 
     def row(self) -> list[float]:
-        return [*self.applied, *self.tilt]
+        return list(self.applied)
 
     @property
     def columns(self) -> list[str]:
-        return [*self.commands, *SEAT_TILT_COLUMNS]
+        return list(self.commands)
 
 
 def _stats(df: pd.DataFrame, column: str, rate_of: str | None = None) -> dict[str, float]:

@@ -190,8 +190,9 @@ def build_system(scenario: Scenario, fmu_dir: Path | None = None, build: bool = 
     fmus = role_fmus(scenario, fmu_dir)
     params = role_parameters(scenario)
     payload = {role: fmus[role].read_bytes() for role in conn.ROLES}
-    vehicle_inputs = {v.name for v in read_model_description(str(fmus["vehicle"])).modelVariables
-                      if v.causality == "input"}
+    vehicle_vars = read_model_description(str(fmus["vehicle"])).modelVariables
+    vehicle_inputs = {v.name for v in vehicle_vars if v.causality == "input"}
+    vehicle_outputs = {v.name for v in vehicle_vars if v.causality == "output"}
     links: list[Link] = []
     inputs: list[tuple[str, str]] = []
     outputs = list(SYSTEM_OUTPUTS)
@@ -208,7 +209,8 @@ def build_system(scenario: Scenario, fmu_dir: Path | None = None, build: bool = 
         outputs.append(("vehicle", "speed"))
         if source == "driver":
             outputs.append(("driver", "tracking_error"))
-    links += [Link("vehicle", s, "passenger", d) for s, d in conn.VEHICLE_TO_PASSENGER]
+    links += [Link("vehicle", s, "passenger", d) for s, (_, d) in
+              zip(conn.seat_port_sources(vehicle_outputs), conn.VEHICLE_TO_PASSENGER)]
     links += [Link("passenger", s, "svc", d) for s, d in conn.PASSENGER_TO_SVC]
     links += [Link(role, name, None, name) for role, name in outputs]
     # Both formats file each FMU under its name (the container under its stem).

@@ -249,7 +249,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
         drv = DriverLink(fmus["driver"], veh, scenario, out_names["vehicle"])
     v_idx = {n: i for i, n in enumerate(out_names["vehicle"])}
     p_idx = {n: i for i, n in enumerate(out_names["passenger"])}
-    vp_src = [v_idx[s] for s, _ in conn.VEHICLE_TO_PASSENGER]
+    vp_src = [v_idx[s] for s in conn.seat_port_sources(v_idx)]
     ps_src = [p_idx[s] for s, _ in conn.PASSENGER_TO_SVC]
     pv_src = [p_idx[s] for s, _ in conn.PASSENGER_TO_VEHICLE]
     ctl = None
@@ -265,7 +265,6 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
                    + ([d for _, d in conn.PASSENGER_TO_VEHICLE] if two_way else [])
                    + (ctl.vehicle_inputs if ctl else []))
     ccmd: list[float] = [0.0] * len(ctl.vehicle_inputs) if ctl else []
-    seat = ctl.seat if ctl else (lambda values: values)
     p_in = pas.vrs([d for _, d in conn.VEHICLE_TO_PASSENGER])
     s_in = svc.vrs([d for _, d in conn.PASSENGER_TO_SVC])
     v_out, p_out, s_out = (fmus[r].vrs(out_names[r]) for r in ("vehicle", "passenger", "svc"))
@@ -287,7 +286,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     yd = drv.y if drv else []
     if ctl:
         ctl.start(yv, scenario.duration)
-    p_set(seat([yv[i] for i in vp_src]))
+    p_set([yv[i] for i in vp_src])
     pas.initialize(0.0, scenario.duration)
     yp = p_get()
     s_set([yp[i] for i in ps_src])
@@ -337,14 +336,14 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
                 else:
                     v_set([*cmd, *ccmd])
                 if jacobi:  # every FMU fed the outputs of the previous step
-                    p_set(seat([yv[i] for i in vp_src]))
+                    p_set([yv[i] for i in vp_src])
                     s_set([yp[i] for i in ps_src])
                 c0 = clock()
                 v_step(t, h)
                 yv = v_get()
                 c1 = clock()
                 if not jacobi:  # Gauss-Seidel: fed the upstream outputs at the new time
-                    p_set(seat([yv[i] for i in vp_src]))
+                    p_set([yv[i] for i in vp_src])
                 p_step(t, h)
                 yp = p_get()
                 c2 = clock()

@@ -14,12 +14,13 @@ from controller_common.core import U
 from controller_common.ports import INPUT_NAMES
 from controller_tilting_seat.core import TiltingSeatParams, tilt_demand
 from orchestrator import connections as conn
-from orchestrator.controller import VEHICLE_LIMITS, tilt_seat_port
+from orchestrator.controller import VEHICLE_LIMITS
 from orchestrator.errors import UserError
 from orchestrator.master import run_scenario
 from orchestrator.port_check import check_fmu
 from orchestrator.scenario import from_dict, load
 from vehicle_fmu.params import VehicleParams
+from vehicle_fmu.seat import SEAT_PORT, tilted_seat_port
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "scenarios" / "case2-2.toml"
@@ -60,20 +61,78 @@ def test_tilt_demand_leans_into_a_left_turn_and_cancels_the_lateral_force():
     assert f_y * math.cos(theta) + f_z * math.sin(theta) == pytest.approx(0.0, abs=1e-12)
 
 
-def test_tilted_seat_port_rotates_accelerations_and_adds_the_tilt():
+def test_tilted_seat_port_about_the_seat_point_rotates_and_adds_the_tilt():
     values = [0.0, 0.0, 2.0, 0.5, 0.03, 0.1, 0.2, 0.3, 0.4, 0.01, 0.02, 0.05]
-    out = tilt_seat_port(values, (0.1, 0.5, 1.0))
+    out = tilted_seat_port(values, 10.0, 0.0, 0.1, 0.5, 1.0, axis_height=0.0)
     assert out[2] == pytest.approx(2.0 * math.cos(0.1) + 0.5 * math.sin(0.1))
     assert out[3] == pytest.approx(-2.0 * math.sin(0.1) + 0.5 * math.cos(0.1))
     assert out[4:7] == pytest.approx([0.13, 0.6, 1.2])
     assert math.hypot(out[2], out[3]) == pytest.approx(math.hypot(2.0, 0.5))
-    assert tilt_seat_port(values, (0.0, 0.0, 0.0)) == values
+    assert tilted_seat_port(values, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0) == pytest.approx(values)
+
+
+def test_pendulum_seat_kinematics_match_a_hand_calculation():
+    # A car driving straight and level (body at rest in its axes) under a seat hung d = 0.6 m
+    # below its tilt axis, swinging at theta = 0.2 rad, 0.5 rad/s, 2 rad/s^2. The seat point
+    # moves on a circle of radius d about the axis: tangential d theta'' along the seat's y,
+    # centripetal d theta'^2 toward the axis (the seat's +z); v = d theta' along the seat's y.
+    d, th, w, a = 0.6, 0.2, 0.5, 2.0
+    body = [0.0] * 12
+    out = tilted_seat_port(body, 0.0, 0.0, th, w, a, axis_height=d)
+    assert out[0] == pytest.approx(d * w)  # seat_vy
+    assert out[1] == pytest.approx(0.0, abs=1e-15)  # seat_vz
+    assert out[2] == pytest.approx(d * a)  # seat_ay: tangential
+    assert out[3] == pytest.approx(d * w**2)  # seat_az: centripetal, toward the axis
+    assert out[4:7] == pytest.approx([th, w, a])
+    # Turning at r = 0.3 rad/s with the same swing adds the Coriolis term 2 omega x v_rel:
+    # along the body's x, -2 r (d cos(theta) theta') (omega = (0, 0, r), v_rel along y).
+    r = 0.3
+    turning = list(body)
+    turning[7] = r
+    out = tilted_seat_port(turning, 0.0, 0.0, th, w, a, axis_height=d)
+    dy = d * math.sin(th)
+    assert out[8] == pytest.approx(-2.0 * r * d * math.cos(th) * w)  # seat_ax
+    # ... and the centripetal acceleration of the displaced point, -r^2 dy along the body y.
+    ay_body = d * (math.cos(th) * a - math.sin(th) * w**2) - r**2 * dy
+    az_body = d * (math.sin(th) * a + math.cos(th) * w**2)
+    assert out[2] == pytest.approx(math.cos(th) * ay_body + math.sin(th) * az_body)
+    assert out[7] == pytest.approx(math.cos(th) * r)  # the seat's yaw rate
+    assert out[10] == pytest.approx(math.sin(th) * r)  # the seat's pitch rate
+
+
+def test_vehicle_differentiates_the_tilt_command_like_its_first_order_hold():
+    from vehicle_fmu.dynamics import OUTPUT_NAMES
+    from vehicle_fmu.vehicle_slave import TILT_OUTPUTS, TILTED, TiltingSeatVehicle
+
+    model = TiltingSeatVehicle(VehicleParams(tilt_axis_height=0.4))
+    names = [*OUTPUT_NAMES, *TILT_OUTPUTS, *TILTED]
+    u = np.zeros(7)
+    x = model.initial_state()
+    level = model.outputs(x, u)
+    body = [level[names.index(n)] for n in SEAT_PORT]
+    assert [level[names.index(f"tilted_{n}")] for n in SEAT_PORT] == body  # bit for bit
+    h, ramp = 0.05, (0.0, 0.01, 0.02, 0.02)
+    rates, accs = [], []
+    for a, b in zip(ramp[:-1], ramp[1:]):
+        u0, u1 = u.copy(), u.copy()
+        u0[-1], u1[-1] = a, b
+        x = model.step(x, u0, u1, h)
+        y = model.outputs(x, u1)
+        rates.append(y[names.index("seat_tilt_rate")])
+        accs.append(y[names.index("seat_tilt_acc")])
+        assert y[names.index("seat_tilt")] == b
+        assert y[names.index("tilted_roll")] == pytest.approx(y[names.index("roll")] + b)
+    assert rates == pytest.approx([0.2, 0.2, 0.0])  # the slopes of the hold, rad/s
+    assert accs == pytest.approx([4.0, 0.0, -4.0])  # their changes over h, rad/s^2
 
 
 def test_controller_port_table_is_the_controllers_and_feeds_from_vehicle_outputs():
     vehicle_outputs = {n for n, c, _ in conn.ROLE_PORTS["vehicle"] if c == "output"}
     assert {s for s, _ in conn.VEHICLE_TO_CONTROLLER} <= vehicle_outputs
     assert conn.CONTROLLER_COMMANDS == ("roll_moment_cmd", "seat_tilt_cmd")
+    # the passenger gets the tilted seat's port where the vehicle has it, else the body's
+    assert conn.seat_port_sources({"tilted_roll", "roll"})[4] == "tilted_roll"
+    assert conn.seat_port_sources({"roll"}) == [s for s, _ in conn.VEHICLE_TO_PASSENGER]
 
 
 def test_scenario_controller_table_is_parsed_and_checked():

@@ -74,7 +74,7 @@ def test_ssp_archive_reads_back(ssp_file):
     conns = {(c.startElement, c.startConnector, c.endElement, c.endConnector)
              for c in ssd.system.connections}
     assert (None, "steer", "vehicle", "steer") in conns
-    assert ("vehicle", "roll_acc", "passenger", "roll_acc") in conns
+    assert ("vehicle", "tilted_roll_acc", "passenger", "roll_acc") in conns  # the seat port
     assert ("passenger", "head_fz", "svc", "f_z") in conns
     assert ("svc", "msi", None, "msi") in conns
     assert not any(c.endConnector.startswith("ext_") for c in ssd.system.connections)

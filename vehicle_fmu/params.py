@@ -51,6 +51,15 @@ class VehicleParams:
     """m. Seat-cushion height above the CG. A sedan's front-seat hip point is about 0.5-0.6 m
     above the ground, i.e. at the height of the CG (h_cg = 0.54 m), hence 0."""
 
+    tilt_axis_height: float = 0.0
+    """m. Height of a tilting seat's roll axis (parallel to x) above the seat point; the seat
+    tilts about it by the input seat_tilt_cmd (vehicle_fmu.seat.tilted_seat_port). 0 puts the
+    axis through the seat point: the seat turns about the passenger's hip point (a cradle under
+    the cushion) and the point itself does not move, the geometry the tilting-seat results of
+    docs/controllers.md were computed with. > 0 is a pendulum seat (the seat point swings out
+    by tilt_axis_height sin(tilt), the tilt adds tangential and centripetal acceleration),
+    < 0 a seat pivoted below the cushion. No effect while the seat is not tilted."""
+
     # --- masses and inertias ----------------------------------------------------------------
     m_total: float = 1530.0
     """kg. Total vehicle mass m_T (CarSim D-Class Sedan)."""

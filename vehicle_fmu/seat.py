@@ -33,11 +33,36 @@ W_s = W - d_x omega_r. The rigid-body formula has the lateral offset paired with
 and the longitudinal offset with the yaw rate, V_s = V + x_s r (- z_s p), W_s = W + y_s p:
 the seed swaps d_x and d_y (and the sign of the vertical term depends on the seed's side
 convention). This module implements the rigid-body formula.
+
+The tilting seat (:func:`tilted_seat_port`). The seat rolls relative to the body by theta
+(positive right side down, like the body's roll) about an axis parallel to x at height d
+(``tilt_axis_height``) above the seat point. In body axes the seat point then sits at
+r_s + Delta with Delta = (0, d sin(theta), d (1 - cos(theta))) and moves relative to the body
+with v_rel = dDelta/dt, a_rel = d^2 Delta/dt^2, so
+
+    v_P = v_seat + omega x Delta + v_rel
+    a_P = a_seat + alpha x Delta + omega x (omega x Delta) + 2 omega x v_rel + a_rel
+
+(the terms of the tilt motion about its axis: tangential d theta'', centripetal d theta'^2,
+Coriolis 2 omega x v_rel). The passenger sits in the seat's axes, the body's turned by theta
+about x: vectors resolve as (x, c y + s z, -s y + c z) with c, s = cos, sin(theta); the seat's
+angular velocity is omega_seat = (p + theta', c q + s r, -s q + c r), its roll angle phi +
+theta (gravity turns by both: with the body's yaw-pitch-roll angles the tilt adds to the
+roll, the pitch stays), and the angular accelerations are the derivatives of omega_seat's
+components.
 """
 
 from __future__ import annotations
 
-__all__ = ["seat_velocity", "seat_acceleration"]
+import math
+from collections.abc import Sequence
+
+#: The seat port (vehicle -> passenger, orchestrator.connections.VEHICLE_TO_PASSENGER order).
+SEAT_PORT: tuple[str, ...] = ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate",
+                              "roll_acc", "yaw_rate", "seat_ax", "pitch", "pitch_rate",
+                              "pitch_acc")
+
+__all__ = ["seat_velocity", "seat_acceleration", "tilted_seat_port", "SEAT_PORT"]
 
 
 def seat_velocity(
@@ -94,3 +119,39 @@ def seat_acceleration(
         ay_cg + yaw_acc * seat_x - roll_acc * seat_z + q * dot - w2 * seat_y,
         az_cg + roll_acc * seat_y - pitch_acc * seat_x + r * dot - w2 * seat_z,
     )
+
+
+def _cross(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def tilted_seat_port(
+    port: Sequence[float],
+    seat_vx: float,
+    yaw_acc: float,
+    tilt: float,
+    tilt_rate: float,
+    tilt_acc: float,
+    axis_height: float,
+) -> list[float]:
+    """The seat port (order of :data:`SEAT_PORT`) of a seat tilted by ``tilt`` (rad, rate
+    rad/s, acceleration rad/s^2) about an axis ``axis_height`` (m) above the seat point, in
+    the tilted seat's axes; ``port`` is the body-fixed seat's (body axes), ``seat_vx`` and
+    ``yaw_acc`` the two body quantities the port does not carry. See the module docstring."""
+    vy, vz, ay, az, roll, p, pd, r, ax, pitch, q, qd = port
+    c, s = math.cos(tilt), math.sin(tilt)
+    d = axis_height
+    w = (p, q, r)
+    alpha = (pd, qd, yaw_acc)
+    delta = (0.0, d * s, d * (1.0 - c))
+    v_rel = (0.0, d * c * tilt_rate, d * s * tilt_rate)
+    a_rel = (0.0, d * (c * tilt_acc - s * tilt_rate**2), d * (s * tilt_acc + c * tilt_rate**2))
+    w_d = _cross(w, delta)
+    v = [a + b + e for a, b, e in zip((seat_vx, vy, vz), w_d, v_rel)]
+    a = [a0 + a1 + a2 + 2.0 * a3 + a4 for a0, a1, a2, a3, a4 in zip(
+        (ax, ay, az), _cross(alpha, delta), _cross(w, w_d), _cross(w, v_rel), a_rel)]
+    q_s = c * q + s * r
+    r_s = -s * q + c * r
+    return [c * v[1] + s * v[2], -s * v[1] + c * v[2], c * a[1] + s * a[2], -s * a[1] + c * a[2],
+            roll + tilt, p + tilt_rate, pd + tilt_acc, r_s, a[0], pitch, q_s,
+            c * qd + s * yaw_acc + tilt_rate * r_s]

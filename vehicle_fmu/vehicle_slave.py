@@ -3,15 +3,27 @@
 Ports follow the port tables of ``docs/fmus.md``: input ``steer`` (front road-wheel angle, rad)
 and the passenger's reaction on the seat (``ext_force_y``, ``ext_force_z``, ``ext_moment_x``;
 zero for the one-way "active bond"); outputs the seat port and the body motion, plus extras.
+
+The tilting seat: input ``seat_tilt_cmd`` (rad, the seat's roll relative to the body about
+an axis ``tilt_axis_height`` above the seat point), outputs ``seat_tilt``, ``seat_tilt_rate``,
+``seat_tilt_acc`` and the seat port in the tilted seat's axes, ``tilted_<name>`` for each
+name of the seat port (vehicle_fmu.seat.tilted_seat_port); the body outputs keep their
+meaning. The tilt's rate is the slope of the input's first-order hold over the step (the
+FMU's input convention, docs/architecture.md), (cmd(t + h) - cmd(t)) / h, and its
+acceleration the change of that slope from the step before over h: the tilt the vehicle
+applies is the piecewise-linear command, so a controller's rate limit holds exactly.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 from fmi_slave.core_slave import CoreSlave, Var
-from vehicle_fmu.dynamics import OUTPUT_NAMES, VehicleModel
+from vehicle_fmu.dynamics import INPUT_NAMES, OUTPUT_NAMES, VehicleModel
 from vehicle_fmu.params import VehicleParams
+from vehicle_fmu.seat import SEAT_PORT, tilted_seat_port
 
 _DEFAULTS = VehicleParams()
 
@@ -21,6 +33,7 @@ _PARAMS = {
     "seat_x": ("m", "seat point ahead of the CG"),
     "seat_y": ("m", "seat point left of the CG (negative: right-hand seat)"),
     "seat_z": ("m", "seat point above the CG"),
+    "tilt_axis_height": ("m", "height of the tilting seat's roll axis above the seat point"),
     "m_total": ("kg", "total vehicle mass"),
     "m_sprung": ("kg", "sprung mass"),
     "j_z": ("kg.m2", "yaw moment of inertia about the CG"),
@@ -89,7 +102,46 @@ _OUTPUTS = {
     **{f"fx_{c}": ("N", f"longitudinal force, {c} tyre, wheel axes")
        for c in ("fl", "fr", "rl", "rr")},
     "ax_act": ("m/s2", "acceleration the actuators ask for (ax_cmd through the lag tau_ax)"),
+    "seat_tilt": ("rad", "seat roll relative to the body (positive right side down)"),
+    "seat_tilt_rate": ("rad/s", "seat tilt rate (slope of seat_tilt_cmd over the step)"),
+    "seat_tilt_acc": ("rad/s2", "seat tilt acceleration (change of the slope over the step)"),
 }
+#: The seat port the passenger gets: each SEAT_PORT name in the tilted seat's axes.
+TILTED = tuple(f"tilted_{name}" for name in SEAT_PORT)
+_TILTED_OUTPUTS = {f"tilted_{n}": (_OUTPUTS[n][0], f"tilted seat, its axes: {_OUTPUTS[n][1]}")
+                   for n in SEAT_PORT}
+TILT_OUTPUTS = ("seat_tilt", "seat_tilt_rate", "seat_tilt_acc")
+_PORT = [OUTPUT_NAMES.index(n) for n in SEAT_PORT]
+_SEAT_VX = OUTPUT_NAMES.index("seat_vx")
+_YAW_ACC = OUTPUT_NAMES.index("yaw_acc")
+_N_CORE_INPUTS = len(INPUT_NAMES)
+
+
+class TiltingSeatVehicle:
+    """The vehicle core with its tilting seat: inputs the core's and seat_tilt_cmd (last),
+    state the core's and (tilt rate, tilt acceleration), outputs the core's, the tilt and the
+    tilted seat port (module docstring)."""
+
+    def __init__(self, params: VehicleParams) -> None:
+        self.core = VehicleModel(params)
+        self.axis_height = params.tilt_axis_height
+
+    def initial_state(self) -> np.ndarray:
+        return np.concatenate([self.core.initial_state(), np.zeros(2)])
+
+    def step(self, x: np.ndarray, u0: np.ndarray, u1: np.ndarray, h: float) -> np.ndarray:
+        xc = self.core.step(x[:-2], u0[:_N_CORE_INPUTS], u1[:_N_CORE_INPUTS], h)
+        rate = (float(u1[-1]) - float(u0[-1])) / h
+        return np.concatenate([xc, [rate, (rate - float(x[-2])) / h]])
+
+    def outputs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        y = self.core.outputs(x[:-2], u[:_N_CORE_INPUTS])
+        tilt = [float(u[-1]), float(x[-2]), float(x[-1])]
+        port = y[_PORT]
+        if tilt != [0.0, 0.0, 0.0]:  # a level seat passes the port on bit for bit
+            port = np.array(tilted_seat_port(port.tolist(), float(y[_SEAT_VX]),
+                                             float(y[_YAW_ACC]), *tilt, self.axis_height))
+        return np.concatenate([y, tilt, port])
 
 
 class Vehicle(CoreSlave):
@@ -113,11 +165,14 @@ class Vehicle(CoreSlave):
         Var("ax_cmd", "m/s2", "commanded longitudinal acceleration (0 holds the speed)"),
         Var("roll_moment_cmd", "N.m", "active anti-roll moment on the body about x (both "
             "axles, reacted by the wheels)"),
+        Var("seat_tilt_cmd", "rad", "seat roll relative to the body about the tilt axis "
+            "(positive right side down)"),
     )
-    OUTPUTS = tuple(Var(name, *_OUTPUTS[name]) for name in OUTPUT_NAMES)
+    OUTPUTS = (*(Var(name, *_OUTPUTS[name]) for name in (*OUTPUT_NAMES, *TILT_OUTPUTS)),
+               *(Var(name, *_TILTED_OUTPUTS[name]) for name in TILTED))
 
     def make_params(self, values: dict[str, float]) -> VehicleParams:
         return VehicleParams(**values).validate()
 
-    def make_model(self, params: VehicleParams) -> VehicleModel:
-        return VehicleModel(params)
+    def make_model(self, params: VehicleParams) -> TiltingSeatVehicle:
+        return TiltingSeatVehicle(params)
