@@ -10,8 +10,8 @@ Both exports (the SSP archive, :mod:`orchestrator.ssp`; the container FMU,
   ``ScenarioCommands.fmu`` (scenario_commands/): its steering and, with a ``[speed]``
   profile, the speed controller of the master (``ax_cmd`` from the vehicle's ``speed``), the
   table shipped as ``resources/commands.csv`` inside that FMU. Both FMUs read those files
-  only when their String parameter is empty: FMPy's SSP master sets no String parameters,
-  and its container library has no String type.
+  only when their String parameter is empty: FMPy's SSP master sets no String parameters
+  (a file in the FMU serves both exports alike).
 * **open inputs**: the vehicle's ``steer`` is an input of the system, which the host drives
   (the archive of earlier versions); a scenario whose speed or steering is closed-loop (a
   ``[speed]`` profile, a ``[route]``) cannot be exported that way and is refused.
