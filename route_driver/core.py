@@ -278,7 +278,7 @@ class DriverModel:
     def step(self, x: Array, u0: Array, u1: Array, h: float) -> Array:
         """One step: u1 is the car's pose the driver sees now (the master feeds it the
         previous step's vehicle outputs); the commands leave the delay line ``delay`` later."""
-        if len(x) == 2 and self.p.initial_speed > 0:  # the first step (see initial_speed)
+        if len(x) == _HEAD and self.p.initial_speed > 0:  # the first step (see initial_speed)
             u1 = np.array([*u1[:3], self.p.initial_speed, *u1[4:]])
         station = project(self.route, u1[0], u1[1], float(x[0]))[0]
         ax, integral, rest, served = self._longitudinal(x, u1, station, h)
