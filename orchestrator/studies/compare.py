@@ -16,8 +16,8 @@ if TYPE_CHECKING:
     import pandas as pd
 
 COLUMNS: tuple[str, ...] = (
-    "msi_30min", "msi_60min", "msi_120min", "msi_final", "roll_amplitude_deg",
-    "head_fy_rms", "actuator_peak", "actuator_rms", "actuator_peak_rate",
+    "msi_30min", "msi_60min", "msi_120min", "msi_final", "msdv_y", "msdv_x", "msdv_z",
+    "roll_amplitude_deg", "head_fy_rms", "actuator_peak", "actuator_rms", "actuator_peak_rate",
     "actuator_power_mean", "actuator_clipped_s",
 )
 """Summary keys in the table (those a ride has; blank where it has none)."""
