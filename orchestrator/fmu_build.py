@@ -81,6 +81,7 @@ FMUS: tuple[FmuSpec, ...] = (
     FmuSpec("TiltingSeatController", "controller_tilting_seat",
             "tilting_seat_controller_slave.py", 0.05, 20.0,
             extra_packages=("controller_common",)),
+    FmuSpec("RecordedVehicle", "recorded_vehicle", "recorded_vehicle_slave.py", 0.02, 20.0),
 )
 
 

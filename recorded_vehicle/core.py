@@ -1,0 +1,201 @@
+r"""Physics core of the recorded vehicle: a measured car motion played back at the seat.
+
+Knows nothing about FMI (docs/architecture.md). The vehicle role without a vehicle model: the
+motion comes from an IMU log, already turned into vehicle axes, resampled on the
+communication grid and tabulated by ``orchestrator.imu_replay`` (docs/recorded.md); this
+core reads the table at the current time and moves the measurement from the sensor to the seat.
+
+Table (the String parameter ``recording`` of the FMU, CSV text, SI units, vehicle axes ISO 8855
+x forward, y left, z up): ``time`` (s), the specific force at the sensor ``f_x, f_y, f_z``
+(m/s^2, gravity included: (0, 0, +g) at rest on level ground), the body's angular velocity
+``w_x, w_y, w_z`` (rad/s; roll, pitch and yaw rate), its angular acceleration
+``dw_x, dw_y, dw_z`` (rad/s^2), the body's ``roll`` and ``pitch`` (rad, roll positive right
+side down, pitch positive nose down) and the forward ``speed`` (m/s). Between rows the table is
+interpolated linearly (the same first-order hold the FMUs apply to their inputs).
+
+Rigid lever arm. The body is rigid; a point at r from the sensor (body axes) accelerates by
+a_P = a_S + alpha x r + omega x (omega x r), and gravity is the same at both points, so the
+specific force moves the same way:
+
+    f_P = f_S + alpha x r + omega x (omega x r).
+
+Gravity. The seat port carries inertial accelerations with gravity excluded (vehicle_fmu.seat);
+the passenger adds back g (-sin theta, cos theta sin phi, cos theta cos phi) from the port's
+roll and pitch (passenger_fmu.seat_motion). The core therefore outputs
+
+    seat_a = f_seat - g (-sin theta, cos theta sin phi, cos theta cos phi),
+
+so the passenger feels exactly the measured specific force whatever the attitude estimate:
+roll and pitch only decide how it is split between gravity and acceleration (the head_roll and
+head_pitch outputs and the ISO 2631 dose see the split; the SVC model sees only the sum).
+
+The only state is the time, so ``step`` is exact for any step size.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+TABLE_COLUMNS: tuple[str, ...] = (
+    "time", "f_x", "f_y", "f_z", "w_x", "w_y", "w_z", "dw_x", "dw_y", "dw_z", "roll", "pitch",
+    "speed",
+)
+"""Columns of the motion table, in this order (units in the module docstring)."""
+
+INPUT_NAMES: tuple[str, ...] = ("steer", "ext_force_y", "ext_force_z", "ext_moment_x")
+"""The vehicle role's inputs; declared for the port contract, not used (the motion is given)."""
+
+OUTPUT_NAMES: tuple[str, ...] = (
+    "seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc", "yaw_rate",
+    "lat_acc", "lat_vel", "seat_ax", "pitch", "pitch_rate", "pitch_acc", "speed", "long_acc",
+    "yaw_acc", "heave_acc", "seat_fx", "seat_fy", "seat_fz",
+)
+STATE_NAMES: tuple[str, ...] = ("time",)
+
+
+def parameter(default: float, unit: str, doc: str) -> Any:
+    """A parameter field: default, SI unit and description (the FMU variable's)."""
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
+@dataclass(frozen=True)
+class RecordedParams:
+    """Where the sensor and the seat are, and gravity (SI units, vehicle axes from the CG).
+
+    The seat defaults are those of ``vehicle_fmu.params.VehicleParams`` (the seed's
+    right-hand front seat), so a scenario puts the passenger where the vehicle model does.
+    ``initial_speed`` and ``mu`` exist for the vehicle role's contract only.
+    """
+
+    seat_x: float = parameter(0.1, "m", "seat point ahead of the CG")
+    seat_y: float = parameter(-0.37, "m", "seat point left of the CG (negative: right seat)")
+    seat_z: float = parameter(0.0, "m", "seat point above the CG")
+    sensor_x: float = parameter(0.0, "m", "IMU ahead of the CG")
+    sensor_y: float = parameter(0.0, "m", "IMU left of the CG")
+    sensor_z: float = parameter(0.0, "m", "IMU above the CG")
+    gravity: float = parameter(9.81, "m/s2", "gravity the passenger adds back from roll and "
+                               "pitch (any value: it cancels in the seat's specific force)")
+    initial_speed: float = parameter(0.0, "m/s", "not used: the speed is recorded")
+    mu: float = parameter(0.9, "1", "not used: no tyres")
+
+    def validate(self) -> RecordedParams:
+        """Return self; raise ValueError naming the first non-finite or unphysical field."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise ValueError(f"{f.name}={value!r} must be a finite number "
+                                 f"({f.metadata['unit']})")
+        if not self.gravity > 0.0:
+            raise ValueError(f"gravity={self.gravity!r} must be > 0 m/s2")
+        return self
+
+    @property
+    def lever_arm(self) -> Array:
+        """r from the sensor to the seat point (m, body axes)."""
+        return np.array([self.seat_x - self.sensor_x, self.seat_y - self.sensor_y,
+                         self.seat_z - self.sensor_z])
+
+    @property
+    def sensor_to_cg(self) -> Array:
+        return -np.array([self.sensor_x, self.sensor_y, self.sensor_z])
+
+
+def transfer(f: Array, omega: Array, alpha: Array, r: Array) -> Array:
+    """Specific force (m/s^2) at the point r (m) from the sensor, rigid body:
+    f + alpha x r + omega x (omega x r). Works row-wise on (n, 3) arrays too."""
+    return f + np.cross(alpha, r) + np.cross(omega, np.cross(omega, r))
+
+
+def gravity_body(roll: Any, pitch: Any, g: float) -> Array:
+    """Reaction to gravity in body axes (m/s^2): g (-sin theta, cos theta sin phi,
+    cos theta cos phi); the last axis holds the components."""
+    roll, pitch = np.asarray(roll, dtype=float), np.asarray(pitch, dtype=float)
+    c = g * np.cos(pitch)
+    return np.stack([-g * np.sin(pitch), c * np.sin(roll), c * np.cos(roll)], axis=-1)
+
+
+@dataclass(frozen=True)
+class MotionTable:
+    """The recorded motion on increasing times (columns of :data:`TABLE_COLUMNS`)."""
+
+    data: Array
+
+    def to_text(self) -> str:
+        buf = io.StringIO()
+        # 10 significant digits: 1e-10 relative, far below any IMU's resolution.
+        np.savetxt(buf, self.data, fmt="%.10g", delimiter=",", header=",".join(TABLE_COLUMNS),
+                   comments="")
+        return buf.getvalue()
+
+    @classmethod
+    def from_text(cls, text: str) -> MotionTable:
+        """Parse the CSV text of :meth:`to_text`; ValueError names what is wrong."""
+        if not text.strip():
+            raise ValueError("the recording parameter is empty; set it to the motion table "
+                             f"(CSV with columns {', '.join(TABLE_COLUMNS)})")
+        lines = text.strip().splitlines()
+        header = tuple(h.strip() for h in lines[0].split(","))
+        if header != TABLE_COLUMNS:
+            raise ValueError(f"motion table header is {','.join(header)}; expected "
+                             f"{','.join(TABLE_COLUMNS)}")
+        try:
+            data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
+        except ValueError as exc:
+            raise ValueError(f"motion table: {exc}") from None
+        if data.shape[0] < 2 or data.shape[1] != len(TABLE_COLUMNS):
+            raise ValueError(f"motion table needs at least two rows of {len(TABLE_COLUMNS)} "
+                             "numbers")
+        if not np.isfinite(data).all():
+            row = int(np.argwhere(~np.isfinite(data))[0][0])
+            raise ValueError(f"motion table row {row + 1} is not finite")
+        if (np.diff(data[:, 0]) <= 0).any():
+            raise ValueError("motion table times must increase")
+        return cls(data)
+
+    def at(self, t: float) -> Array:
+        """The row at time t (s), linear between rows, held beyond the ends."""
+        times = self.data[:, 0]
+        i = int(np.searchsorted(times, t, side="right")) - 1
+        i = min(max(i, 0), len(times) - 2)
+        w = min(max((t - times[i]) / (times[i + 1] - times[i]), 0.0), 1.0)
+        return self.data[i] + w * (self.data[i + 1] - self.data[i])
+
+
+class RecordedModel:
+    """The core with its parameters and table bound (what the FMU adapter steps)."""
+
+    def __init__(self, params: RecordedParams, table: MotionTable) -> None:
+        self.params = params.validate()
+        self.table = table
+
+    def initial_state(self) -> Array:
+        return np.array([float(self.table.data[0, 0])])
+
+    def step(self, x: Array, u0: Array, u1: Array, h: float) -> Array:
+        return np.array([float(x[0]) + h])
+
+    def outputs(self, x: Array, u: Array) -> Array:
+        return outputs_at(self.table.at(float(x[0])), self.params)
+
+
+def outputs_at(row: Array, p: RecordedParams) -> Array:
+    """Output vector (order of OUTPUT_NAMES) for one table row."""
+    f, w, a = row[1:4], row[4:7], row[7:10]
+    roll, pitch, speed = float(row[10]), float(row[11]), float(row[12])
+    g_b = gravity_body(roll, pitch, p.gravity)
+    f_seat = transfer(f, w, a, p.lever_arm)
+    seat = f_seat - g_b
+    cg = transfer(f, w, a, p.sensor_to_cg) - g_b
+    return np.array([
+        0.0, 0.0, seat[1], seat[2], roll, w[0], a[0], w[2],
+        cg[1], 0.0, seat[0], pitch, w[1], a[1], speed, cg[0],
+        a[2], cg[2], *f_seat,
+    ])
