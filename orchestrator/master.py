@@ -26,6 +26,7 @@ import pandas as pd
 from . import connections as conn
 from .errors import UserError
 from .fmu_instance import FmuInstance, deferred_interrupt
+from .recording_link import finish, prepare_vehicle, vehicle_fmu_name, vehicle_parameters
 from .scenario import Scenario, coerce
 from .speed_profile import SpeedController
 
@@ -58,7 +59,7 @@ def resolve_fmu(name: str, fmu_dir: Path, base_dir: Path | None = None) -> Path:
 def role_fmus(scenario: Scenario, fmu_dir: Path) -> dict[str, Path]:
     """The FMU file of each role (orchestrator.connections.ROLES) for a scenario."""
     return {
-        "vehicle": resolve_fmu("Vehicle.fmu", fmu_dir),
+        "vehicle": resolve_fmu(vehicle_fmu_name(scenario), fmu_dir),
         "passenger": resolve_fmu(scenario.passenger_fmu, fmu_dir, scenario.base_dir),
         "svc": resolve_fmu("SVC.fmu", fmu_dir),
         **({"controller": resolve_fmu(scenario.controller_fmu, fmu_dir, scenario.base_dir)}
@@ -68,7 +69,7 @@ def role_fmus(scenario: Scenario, fmu_dir: Path) -> dict[str, Path]:
 
 def role_parameters(scenario: Scenario) -> dict[str, dict[str, float]]:
     """The scenario's FMU parameter values by role (the SVC set resolved to numbers)."""
-    return {"vehicle": dict(scenario.vehicle), "passenger": dict(scenario.passenger),
+    return {"vehicle": vehicle_parameters(scenario), "passenger": dict(scenario.passenger),
             "svc": scenario.svc_parameters(),
             **({"controller": dict(scenario.controller)} if scenario.controller_fmu else {})}
 
@@ -220,7 +221,10 @@ def run_scenario(
     try:
         for role, path in paths.items():
             fmus[role] = FmuInstance(path, role)
-        return _cosimulate(scenario, fmus, method, progress, wall0, record_inputs)
+        result = _cosimulate(scenario, fmus, method, progress, wall0, record_inputs)
+        if scenario.recording is not None:  # docs/recorded.md
+            finish(result)
+        return result
     finally:
         for fmu in fmus.values():
             fmu.close()
@@ -232,6 +236,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     for role, values in role_parameters(scenario).items():
         if role in fmus:
             fmus[role].set_parameters(values)
+    prepare_vehicle(veh, scenario)
 
     h = scenario.step
     n_steps = int(round(scenario.duration / h))

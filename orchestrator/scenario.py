@@ -121,6 +121,8 @@ class Scenario:
     controller_fmu: str = ""
     """Controller FMU ([controller] fmu; orchestrator.controller); empty: no controller."""
     controller: Mapping[str, float] = field(default_factory=dict)
+    recording: Any = None
+    """orchestrator.recording.RecordingSpec: a recorded drive replayed, or None."""
     description: str = ""
     source: str = ""
     """File the scenario came from (for messages and relative paths)."""
@@ -152,7 +154,7 @@ class Scenario:
 
 _TOP = {"name", "description", "duration", "step", "output_interval", "coupling", "vehicle",
         "passenger", "svc", "steering", "speed", "route",
-        "controller"}
+        "controller", "recording"}
 _STEERING_KEYS = {f.name for f in dataclasses.fields(Steering)}
 
 
@@ -200,7 +202,7 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
             raise _unknown(source, "", key, _TOP)
     if "name" not in data or not isinstance(data["name"], str) or not data["name"]:
         raise UserError(f"{_where(source, 'name')} is required and must be a non-empty string")
-    if "duration" not in data and "route" not in data:
+    if "duration" not in data and "route" not in data and "recording" not in data:
         raise UserError(f"{_where(source, 'duration')} is required (ride length in s)")
     kwargs: dict[str, Any] = {"name": data["name"], "source": source,
                               "description": str(data.get("description", ""))}
@@ -278,6 +280,10 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
                             "initial speed; remove speed_kmh/initial_speed from [vehicle]")
         ref = kwargs["speed"].reference(Path(source).parent if source else None)
         kwargs["vehicle"] = {**kwargs["vehicle"], "initial_speed": ref.initial_speed()}
+    if "recording" in data:
+        from .recording import apply_recording
+
+        apply_recording(data, kwargs, source)
     return check(Scenario(**kwargs))
 
 
@@ -336,6 +342,10 @@ def check(s: Scenario) -> Scenario:
         p = s.vehicle_params()
         check_feasible(s.speed.reference(s.base_dir), p.mu, p.gravity, s.duration,
                        _where(src, "[speed]"))
+    if s.recording is not None:
+        from .recording import check as check_recording
+
+        check_recording(s)
     if abs(st.amplitude_deg) > 45.0:
         raise UserError(f"{_where(src, 'steering.amplitude_deg')} = {st.amplitude_deg} deg is "
                         "beyond a road wheel's lock (about 40 deg); is it a hand-wheel angle? "

@@ -1,0 +1,266 @@
+"""The ``[recording]`` table of a scenario: a recorded drive replayed (docs/recorded.md).
+
+::
+
+    [recording]
+    file = "recorded/drive.csv"    # relative to the scenario file
+    mode = "vehicle"               # vehicle: speed + steering drive Vehicle.fmu
+                                   # motion:  the IMU drives the passenger (RecordedVehicle.fmu)
+    time = "t"                     # time column; time_unit = "s" | "ms"
+    axes = "forward-right-down"    # IMU axes: forward-right-down | forward-left-up
+    accel_unit = "g"               # g | m/s2   (specific force, gravity included)
+    gyro_unit = "deg/s"            # deg/s | rad/s
+    angle_unit = "deg"             # steering-wheel angle: deg | rad
+    speed_unit = "km/h"            # km/h | m/s
+    steering_ratio = 15.0          # hand-wheel angle / road-wheel angle (vehicle mode)
+    steering_positive = "left"     # the hand wheel's positive sense: left | right
+    sensor_position = [0.2, 0.0, 0.1]   # m, IMU from the CG, vehicle axes (x fwd, y left, z up)
+    tilt = "rest"                  # or [roll_deg, pitch_deg] of the IMU in the car
+    rest_s = 2.0                   # s at rest at the start: tilt and gyro bias from the means
+    max_gap_s = 0.5                # s, longest gap bridged by interpolation
+    accel_range = 2.0              # full scale in accel_unit (saturation), 0: unknown
+    gyro_range = 250.0             # full scale in gyro_unit, 0: unknown
+    derivative_window_s = 0.1      # s, Savitzky-Golay window of the angular acceleration
+    attitude_time_constant_s = 2.0 # s, complementary filter of roll and pitch
+    [recording.columns]
+    speed = "v_kmh"
+    steering_wheel = "swa_deg"
+    acc_x = "ax"                   # acc_y, acc_z, gyro_x, gyro_y, gyro_z likewise
+
+The log is read, checked and repaired when the scenario loads (orchestrator.recorded_log), so
+a bad log is refused before any FMU runs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import recorded_log as rl
+from .errors import UserError
+from .scenario import Steering
+from .speed_profile import DEFAULT_GAIN, SpeedReference
+
+MODES = ("vehicle", "motion")
+_UNIT_KEYS = {"time_unit": rl.TIME_UNITS, "axes": rl.AXES, "accel_unit": rl.ACCEL_UNITS,
+              "gyro_unit": rl.GYRO_UNITS, "angle_unit": rl.ANGLE_UNITS,
+              "speed_unit": rl.SPEED_UNITS, "steering_positive": {"left": 1, "right": -1}}
+_NUMBER_KEYS = {"steering_ratio", "rest_s", "max_gap_s", "accel_range", "gyro_range",
+                "derivative_window_s", "attitude_time_constant_s", "speed_gain"}
+_KEYS = {"file", "mode", "time", "columns", "sensor_position", "tilt", *_UNIT_KEYS,
+         *_NUMBER_KEYS}
+NEEDS = {"vehicle": ("speed", "steering_wheel"), "motion": (*rl.ACCEL, *rl.GYRO)}
+"""Channels each mode cannot do without."""
+#: Keys of the scenario that a recording replaces (refused beside it).
+EXCLUDES = {"vehicle": ("steering", "speed", "route"),
+            "motion": ("steering", "speed", "route", "controller")}
+
+
+@dataclass(frozen=True)
+class RecordingSpec:
+    """A scenario's recorded drive: the file, how to read it and how to replay it."""
+
+    file: str
+    mode: str
+    format: rl.LogFormat
+    base: str = ""
+    """Folder the file is relative to (the scenario's)."""
+    steering_ratio: float = 0.0
+    """Hand-wheel angle / road-wheel angle (vehicle mode; the car's, no default)."""
+    sensor_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """m, the IMU from the CG in vehicle axes."""
+    tilt: tuple[float, float] | None = None
+    """deg, the IMU's mounting roll and pitch; None: estimated from the rest window."""
+    rest_s: float = 2.0
+    """s the car stands at the start. 2 s at 100 Hz average 0.05 m/s^2 of noise to 0.004
+    m/s^2, a tilt of 0.02 deg; 0 when the log does not start at rest (then give the tilt)."""
+    derivative_window_s: float = 0.1
+    """s, Savitzky-Golay window for the angular acceleration (quadratic fit): 0.1 s keeps a
+    2 Hz body roll within 1 % and halves white gyro noise against central differences."""
+    attitude_time_constant_s: float = 2.0
+    """s, crossover of the roll/pitch complementary filter: gyro above, gravity below."""
+    speed_gain: float = DEFAULT_GAIN
+
+    @property
+    def path(self) -> Path:
+        return Path(self.base) / self.file if self.base else Path(self.file)
+
+    def log(self) -> rl.RecordedLog:
+        return rl.read_log(self.path, self.format)
+
+    @property
+    def has_imu(self) -> bool:
+        return all(ch in dict(self.format.columns) for ch in (*rl.ACCEL, *rl.GYRO))
+
+
+@dataclass(frozen=True)
+class RecordedSteering(Steering):
+    """The road-wheel angle from the recorded hand-wheel angle / steering_ratio."""
+
+    recording: RecordingSpec | None = None
+
+    def signal(self, base: Path | None = None) -> Callable[[np.ndarray], np.ndarray]:
+        spec = self.recording
+        channel = spec.log().channels["steering_wheel"]
+        ratio = spec.steering_ratio
+        return lambda t: channel.at(np.asarray(t, dtype=float)) / ratio
+
+
+@dataclass(frozen=True)
+class RecordedSpeed:
+    """The recorded speed as a speed profile for the master's speed controller
+    (orchestrator.speed_profile): PCHIP through the log's speed samples."""
+
+    recording: RecordingSpec
+    gain: float = DEFAULT_GAIN
+    kind: str = "recorded"
+
+    def reference(self, base: Path | None = None) -> SpeedReference:
+        speed = self.recording.log().channels["speed"]
+        return SpeedReference.from_table(speed.time, speed.value, str(self.recording.path))
+
+
+def _err(source: str, key: str, text: str) -> UserError:
+    return UserError(f"{source or 'scenario'}: [recording] {key} {text}")
+
+
+def _number(source: str, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise _err(source, key, f"must be a finite number, not {value!r}")
+    if value < 0:
+        raise _err(source, key, f"= {value} must be >= 0")
+    return float(value)
+
+
+def _triple(source: str, key: str, value: Any, n: int) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != n or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value):
+        raise _err(source, key, f"must be a list of {n} numbers, not {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def _choice(source: str, key: str, value: Any, known: Mapping[str, Any]) -> str:
+    if value not in known:
+        raise _err(source, key, f"= {value!r} is not a known unit or convention; use one of "
+                   f"{', '.join(map(repr, known))}")
+    return value
+
+
+def parse(source: str, data: Mapping[str, Any]) -> RecordingSpec:
+    """A RecordingSpec from a scenario's ``[recording]`` table (keys and values checked)."""
+    from .scenario import _unknown
+
+    for key in data:
+        if key not in _KEYS:
+            raise _unknown(source, "recording", key, _KEYS)
+    if not isinstance(data.get("file"), str) or not data["file"]:
+        raise _err(source, "file", "is required: the CSV log, relative to the scenario")
+    mode = data.get("mode")
+    if mode not in MODES:
+        raise _err(source, "mode", f"= {mode!r} must be 'vehicle' (speed and steering drive "
+                   "the vehicle model) or 'motion' (the IMU drives the passenger)")
+    columns = data.get("columns", {})
+    if not isinstance(columns, dict):
+        raise _err(source, "columns", "must be a table: channel = \"column name\"")
+    for ch, name in columns.items():
+        if ch not in rl.CHANNELS:
+            raise _unknown(source, "recording.columns", ch, set(rl.CHANNELS))
+        if not isinstance(name, str):
+            raise _err(source, f"columns.{ch}", f"must be a column name, not {name!r}")
+    lacking = [ch for ch in NEEDS[mode] if ch not in columns]
+    imu = [ch for ch in (*rl.ACCEL, *rl.GYRO) if ch in columns]
+    if mode == "vehicle" and imu and len(imu) < 6:
+        lacking += [ch for ch in (*rl.ACCEL, *rl.GYRO) if ch not in columns]
+    if lacking:
+        raise _err(source, "columns", f"needs {', '.join(lacking)} for mode = {mode!r} (the "
+                   "IMU as all six of acc_x..gyro_z or none); name the log's column of each")
+    fmt_args: dict[str, Any] = {"columns": tuple(sorted(columns.items()))}
+    if "time" in data:
+        if not isinstance(data["time"], str):
+            raise _err(source, "time", "must be the name of the time column")
+        fmt_args["time"] = data["time"]
+    for key, known in _UNIT_KEYS.items():
+        if key in data:
+            fmt_args[key] = _choice(source, key, data[key], known)
+    values = {k: _number(source, k, data[k]) for k in _NUMBER_KEYS if k in data}
+    for key in ("max_gap_s", "accel_range", "gyro_range"):
+        if key in values:
+            fmt_args[key] = values.pop(key)
+    spec_args: dict[str, Any] = {"file": data["file"], "mode": mode,
+                                 "format": rl.LogFormat(**fmt_args),
+                                 "base": str(Path(source).parent) if source else "", **values}
+    if "sensor_position" in data:
+        spec_args["sensor_position"] = _triple(source, "sensor_position",
+                                               data["sensor_position"], 3)
+    tilt = data.get("tilt", "rest")
+    if tilt != "rest":
+        spec_args["tilt"] = _triple(source, "tilt", tilt, 2)
+    spec = RecordingSpec(**spec_args)
+    _check_spec(source, spec, data)
+    return spec
+
+
+def _check_spec(source: str, spec: RecordingSpec, data: Mapping[str, Any]) -> None:
+    if spec.mode == "vehicle" and not spec.steering_ratio > 0:
+        raise _err(source, "steering_ratio", "is required for mode = 'vehicle' (> 0): the "
+                   "car's hand-wheel to road-wheel ratio, about 14-18 for cars")
+    if spec.tilt is None and spec.has_imu and not spec.rest_s > 0:
+        raise _err(source, "tilt", "cannot be estimated with rest_s = 0; give tilt = "
+                   "[roll_deg, pitch_deg] or the seconds the log starts at rest")
+    for key in ("derivative_window_s", "attitude_time_constant_s", "speed_gain"):
+        if key in data and not getattr(spec, key) > 0:
+            raise _err(source, key, "must be > 0")
+    if not spec.format.max_gap_s > 0:
+        raise _err(source, "max_gap_s", "must be > 0")
+
+
+def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str) -> None:
+    """Fill the scenario fields a recording sets: the steering and speed (vehicle mode), the
+    duration (the log's length unless given), the recording itself."""
+    spec = parse(source, data["recording"] if isinstance(data["recording"], dict) else {})
+    for key in EXCLUDES[spec.mode]:
+        if key in data:
+            raise UserError(f"{source or 'scenario'}: [recording] with mode = {spec.mode!r} "
+                            f"replaces [{key}]; remove one of them")
+    if data.get("coupling", "one-way") != "one-way" and spec.mode == "motion":
+        raise UserError(f"{source or 'scenario'}: coupling = 'two-way' cannot act on a "
+                        "recorded motion; use one-way with mode = 'motion'")
+    log = spec.log()
+    kwargs["recording"] = spec
+    if "duration" not in kwargs:
+        kwargs["duration"] = log.end
+    if spec.mode == "vehicle":
+        if "initial_speed" in kwargs["vehicle"]:
+            raise UserError(f"{source or 'scenario'}: [vehicle] the recording sets the initial "
+                            "speed; remove speed_kmh/initial_speed from [vehicle]")
+        kwargs["steering"] = RecordedSteering(kind="recorded", recording=spec)
+        kwargs["speed"] = RecordedSpeed(spec, spec.speed_gain)
+        kwargs["vehicle"] = {**kwargs["vehicle"],
+                             "initial_speed": kwargs["speed"].reference().initial_speed()}
+    else:
+        kwargs["steering"] = Steering(kind="none")
+    from .imu_replay import check_imu
+
+    check_imu(spec, log, source)
+
+
+def check(scenario: Any) -> None:
+    """Cross-field checks of a scenario with a recording (also after ``replace``)."""
+    spec, log = scenario.recording, scenario.recording.log()
+    if scenario.duration > log.end + 1e-9:
+        raise UserError(f"{scenario.source or 'scenario'}: duration = {scenario.duration:g} s "
+                        f"is longer than the recording ({log.end:g} s); shorten it or leave "
+                        "it out (the recording's length)")
+    if spec.mode == "vehicle":
+        speed = log.channels["speed"].value
+        if (speed < 0).any():
+            i = int(np.argmax(speed < 0))
+            raise UserError(f"{log.path}: line {log.channels['speed'].lines[i]}: negative "
+                            "speed; the vehicle model drives forwards only")
+
