@@ -16,8 +16,11 @@ window ``derivative_window_s``) of the angular velocity on the communication gri
 
 Roll and pitch: a complementary filter, phi' = p + (phi_ref - phi)/tau (pitch likewise): the
 gyro's rate above 1/(2 pi tau), the gravity direction below it, phi_ref = atan2(f_y - U r, f_z)
-and theta_ref = atan2(dU/dt - f_x, f_z) with the recorded speed U (the centripetal and
-longitudinal accelerations taken out; 0 without a speed channel: a level road on average).
+and theta_ref = atan2(dU/dt - f_x, f_z) with f moved to the CG and the recorded speed U (the
+steady centripetal and longitudinal accelerations taken out; 0 without a speed channel: a
+level road on average). The sideslip acceleration dV/dt is not known without a vehicle model,
+so phi_ref errs in transients; tau = 10 s passes 8 % of that error at 0.2 Hz and lets a
+residual gyro bias of 0.03 deg/s tilt the estimate by 0.3 deg.
 Discretised by the bilinear transform (scipy.signal.bilinear, lfilter). The passenger sees
 the measured specific force whatever the estimate (recorded_vehicle.core).
 """
@@ -110,7 +113,8 @@ def derivative(y: np.ndarray, h: float, window_s: float) -> np.ndarray:
 
 def attitude(f: np.ndarray, w: np.ndarray, speed: np.ndarray | None, h: float,
              tau: float) -> tuple[np.ndarray, np.ndarray]:
-    """(roll, pitch) in rad on the grid: the complementary filter of the module docstring."""
+    """(roll, pitch) in rad on the grid from the specific force at the CG ``f`` and the
+    angular velocity ``w``: the complementary filter of the module docstring."""
     from scipy.signal import bilinear, lfilter, lfilter_zi
 
     if speed is not None:
@@ -132,10 +136,13 @@ def motion_table(spec: Any, log: rl.RecordedLog, duration: float, h: float) -> A
     from recorded_vehicle.core import MotionTable
 
     times = np.arange(int(round(duration / h)) + 1) * h
+    from recorded_vehicle.core import transfer
+
     f, w = body_imu(spec, log, times)
     dw = derivative(w, h, spec.derivative_window_s)
     speed = log.channels["speed"].at(times) if "speed" in log.channels else None
-    roll, pitch = attitude(f, w, speed, h, spec.attitude_time_constant_s)
+    f_cg = transfer(f, w, dw, -np.asarray(spec.sensor_position))
+    roll, pitch = attitude(f_cg, w, speed, h, spec.attitude_time_constant_s)
     return MotionTable(np.column_stack([
         times, f, w, dw, roll, pitch, speed if speed is not None else np.zeros(len(times))]))
 
@@ -195,3 +202,15 @@ def compare(df: pd.DataFrame, scenario: Any) -> tuple[dict[str, float], dict[str
         summary[f"replay_{name}_rms"] = float(np.sqrt(np.mean(rec * rec)))
         columns[f"recorded.{name}"], columns[f"replayed.{name}"] = rec, mod
     return summary, columns
+
+
+def summary_lines(summary: dict[str, Any]) -> list[str]:
+    """The comparison of a vehicle-level replay, one line per channel (for the CLI)."""
+    lines = []
+    for name, unit in COMPARED:
+        if f"replay_{name}_corr" in summary:
+            lines.append(f"  replay vs recording, {name}: correlation "
+                         f"{summary[f'replay_{name}_corr']:.4f}, RMS error "
+                         f"{summary[f'replay_{name}_rms_error']:.4g} {unit} (recorded RMS "
+                         f"{summary[f'replay_{name}_rms']:.4g} {unit})")
+    return lines

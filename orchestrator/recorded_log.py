@@ -167,7 +167,7 @@ def _read(path: Path, fmt: LogFormat) -> RecordedLog:
     frame.insert(0, "line", np.asarray(lines[:len(raw)], dtype=float))
     frame.insert(0, "t", t - t[0])
     frame = _merge_duplicates(frame, notes)
-    _jitter(frame["t"].to_numpy(), fmt.max_gap_s, notes)
+    _jitter(frame["t"].to_numpy(), notes)
     scaled = _to_si(frame, fmt)
     end = float(frame["t"].iloc[-1])
     channels = {ch: _channel(frame, scaled[ch], ch, dict(fmt.columns)[ch], fmt, path, end,
@@ -200,12 +200,13 @@ def _merge_duplicates(frame: pd.DataFrame, notes: list[str]) -> pd.DataFrame:
     return merged.reset_index()
 
 
-def _jitter(t: np.ndarray, max_gap: float, notes: list[str]) -> None:
+def _jitter(t: np.ndarray, notes: list[str]) -> None:
     dt = np.diff(t)
-    dt = dt[dt <= max_gap]
+    if len(dt) > 2:
+        dt = dt[dt <= 1.5 * np.median(dt)]  # the jitter, not the gaps
     if len(dt) > 2:
         median, spread = float(np.median(dt)), float(np.std(dt))
-        if spread > 0.05 * median:
+        if spread > 0.02 * median:
             notes.append(f"time stamps jitter (interval {median * 1e3:.2f} ms, standard "
                          f"deviation {spread * 1e3:.2f} ms); each sample is taken at its own "
                          "time stamp")

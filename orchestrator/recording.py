@@ -21,7 +21,7 @@
     accel_range = 2.0              # full scale in accel_unit (saturation), 0: unknown
     gyro_range = 250.0             # full scale in gyro_unit, 0: unknown
     derivative_window_s = 0.1      # s, Savitzky-Golay window of the angular acceleration
-    attitude_time_constant_s = 2.0 # s, complementary filter of roll and pitch
+    attitude_time_constant_s = 10.0 # s, complementary filter of roll and pitch
     [recording.columns]
     speed = "v_kmh"
     steering_wheel = "swa_deg"
@@ -82,8 +82,9 @@ class RecordingSpec:
     derivative_window_s: float = 0.1
     """s, Savitzky-Golay window for the angular acceleration (quadratic fit): 0.1 s keeps a
     2 Hz body roll within 1 % and halves white gyro noise against central differences."""
-    attitude_time_constant_s: float = 2.0
-    """s, crossover of the roll/pitch complementary filter: gyro above, gravity below."""
+    attitude_time_constant_s: float = 10.0
+    """s, crossover of the roll/pitch complementary filter: gyro above, gravity below
+    (orchestrator.imu_replay: the trade between gyro drift and unknown sideslip)."""
     speed_gain: float = DEFAULT_GAIN
 
     @property

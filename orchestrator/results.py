@@ -81,6 +81,10 @@ def print_summary(result: Result) -> None:
                              ("roll_amplitude_deg", "body roll amplitude", "deg")):
         if key in s:
             print(f"  {label}: {s[key]:.3f} {unit}")
+    from .imu_replay import summary_lines as replay_lines
+
+    for line in replay_lines(s):
+        print(line)
     if "tracking_error_max_m" in s:
         print(f"  tracking error: max {s['tracking_error_max_m']:.3f} m, "
               f"rms {s['tracking_error_rms_m']:.3f} m")

@@ -186,14 +186,28 @@ class RecordedModel:
         return outputs_at(self.table.at(float(x[0])), self.params)
 
 
+def _moved(f: Any, w: Any, a: Any, r: Any) -> tuple[float, float, float]:
+    """:func:`transfer` for one point in scalar arithmetic (np.cross costs about 10 us a
+    call, which matters at every communication step)."""
+    p, q, s = w
+    x, y, z = r
+    dot, w2 = p * x + q * y + s * z, p * p + q * q + s * s
+    return (f[0] + a[1] * z - a[2] * y + p * dot - w2 * x,
+            f[1] + a[2] * x - a[0] * z + q * dot - w2 * y,
+            f[2] + a[0] * y - a[1] * x + s * dot - w2 * z)
+
+
 def outputs_at(row: Array, p: RecordedParams) -> Array:
     """Output vector (order of OUTPUT_NAMES) for one table row."""
-    f, w, a = row[1:4], row[4:7], row[7:10]
-    roll, pitch, speed = float(row[10]), float(row[11]), float(row[12])
-    g_b = gravity_body(roll, pitch, p.gravity)
-    f_seat = transfer(f, w, a, p.lever_arm)
-    seat = f_seat - g_b
-    cg = transfer(f, w, a, p.sensor_to_cg) - g_b
+    values = row.tolist()
+    f, w, a = values[1:4], values[4:7], values[7:10]
+    roll, pitch, speed = values[10], values[11], values[12]
+    g = p.gravity
+    gc = g * math.cos(pitch)
+    g_b = (-g * math.sin(pitch), gc * math.sin(roll), gc * math.cos(roll))
+    f_seat = _moved(f, w, a, p.lever_arm.tolist())
+    seat = [fs - gb for fs, gb in zip(f_seat, g_b)]
+    cg = [fc - gb for fc, gb in zip(_moved(f, w, a, p.sensor_to_cg.tolist()), g_b)]
     return np.array([
         0.0, 0.0, seat[1], seat[2], roll, w[0], a[0], w[2],
         cg[1], 0.0, seat[0], pitch, w[1], a[1], speed, cg[0],
