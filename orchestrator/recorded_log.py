@@ -258,5 +258,6 @@ def _channel(frame: pd.DataFrame, values: np.ndarray, ch: str, column: str, fmt:
         first = int(np.argmax(bridged))
         notes.append(f"{ch} (column {column!r}): {int(bridged.sum())} gaps (longest "
                      f"{inner.max():.3g} s, sampling interval {typical:.3g} s) bridged by "
-                     f"linear interpolation, the first after line {lv[first]}")
+                     f"linear interpolation, the first between lines {lv[first]} and "
+                     f"{lv[first + 1]}")
     return Channel(tv, vv, lv)
