@@ -100,6 +100,9 @@ def run_reference(scenario: Scenario | str | Path | dict, rtol: float = 1e-9,
     if scenario.route is not None:
         raise UserError(f"{scenario.name}: the monolithic reference has no driver; a scenario "
                         "with a [route] runs only as a co-simulation (without --reference)")
+    if scenario.recording is not None:
+        raise UserError(f"{scenario.name}: a [recording] replay runs only as a co-simulation "
+                        "(without --reference); docs/recorded.md")
     system = ReferenceSystem(scenario)
     n_rows = int(round(scenario.duration / scenario.output_interval)) + 1
     t_out = np.arange(n_rows) * scenario.output_interval
