@@ -195,7 +195,9 @@ def parse(source: str, data: Mapping[str, Any]) -> RecordingSpec:
             fmt_args[key] = values.pop(key)
     spec_args: dict[str, Any] = {"file": data["file"], "mode": mode,
                                  "format": rl.LogFormat(**fmt_args),
-                                 "base": str(Path(source).parent) if source else "", **values}
+                                 # Absolute: sweep workers read the log from other folders.
+                                 "base": str(Path(source).resolve().parent) if source else "",
+                                 **values}
     if "sensor_position" in data:
         spec_args["sensor_position"] = _triple(source, "sensor_position",
                                                data["sensor_position"], 3)
@@ -264,4 +266,11 @@ def check(scenario: Any) -> None:
             i = int(np.argmax(speed < 0))
             raise UserError(f"{log.path}: line {log.channels['speed'].lines[i]}: negative "
                             "speed; the vehicle model drives forwards only")
+        wheel = log.channels["steering_wheel"]
+        i = int(np.argmax(np.abs(wheel.value)))
+        if abs(wheel.value[i]) / spec.steering_ratio > math.radians(45.0):
+            raise UserError(f"{log.path}: line {wheel.lines[i]}: the hand-wheel angle "
+                            f"{math.degrees(wheel.value[i]):.1f} deg / steering_ratio = "
+                            f"{spec.steering_ratio:g} is beyond a road wheel's lock (45 deg); "
+                            "is steering_ratio (about 14-18) or angle_unit right?")
 

@@ -194,6 +194,15 @@ def test_text_in_a_cell_is_refused_naming_line_and_column(tmp_path: Path) -> Non
         _load(tmp_path, log)
 
 
+def test_a_hand_wheel_angle_beyond_lock_asks_for_the_ratio(tmp_path: Path) -> None:
+    log = _log().assign(v=10.0, swa=np.linspace(0.0, 90.0, 200))
+    columns = {**IMU_COLUMNS, "speed": "v", "steering_wheel": "swa"}
+    with pytest.raises(UserError, match=r"line 201: the hand-wheel angle 90.0 deg / "
+                                        r"steering_ratio = 1 is beyond a road wheel's lock"):
+        _load(tmp_path, log, mode="vehicle", steering_ratio=1.0, columns=columns,
+              speed_unit="m/s")
+
+
 def test_duplicates_merged_and_saturation_dropped(tmp_path: Path) -> None:
     log = _log()
     log = pd.concat([log, log.iloc[[30, 31]]]).sort_index(kind="stable").reset_index(drop=True)
