@@ -247,6 +247,10 @@ def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str
         kwargs["vehicle"] = {**kwargs["vehicle"],
                              "initial_speed": kwargs["speed"].reference().initial_speed()}
     else:
+        other = sorted(set(kwargs["vehicle"]) - {"seat_x", "seat_y", "seat_z"})
+        if other:
+            raise UserError(f"{source or 'scenario'}: [vehicle] {', '.join(other)}: a motion "
+                            "replay has no vehicle model; only seat_x, seat_y, seat_z apply")
         kwargs["steering"] = Steering(kind="none")
     from .imu_replay import check_imu
 

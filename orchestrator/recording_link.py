@@ -26,13 +26,10 @@ def vehicle_fmu_name(scenario: Any) -> str:
 
 def vehicle_parameters(scenario: Any) -> dict[str, float]:
     """The vehicle role's parameters: the scenario's, or for a motion replay the seat
-    position ([vehicle] seat_x/y/z) and the sensor position ([recording])."""
+    position ([vehicle] seat_x/y/z, the only keys its loader lets through) and the sensor
+    position ([recording])."""
     if not _motion(scenario):
         return dict(scenario.vehicle)
-    other = sorted(set(scenario.vehicle) - set(SEAT_KEYS))
-    if other:
-        raise UserError(f"{scenario.source or 'scenario'}: [vehicle] {', '.join(other)}: a "
-                        "motion replay has no vehicle model; only seat_x, seat_y, seat_z apply")
     x, y, z = scenario.recording.sensor_position
     return {**{k: scenario.vehicle[k] for k in SEAT_KEYS if k in scenario.vehicle},
             "sensor_x": x, "sensor_y": y, "sensor_z": z}

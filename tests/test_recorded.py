@@ -203,6 +203,18 @@ def test_a_hand_wheel_angle_beyond_lock_asks_for_the_ratio(tmp_path: Path) -> No
               speed_unit="m/s")
 
 
+def test_motion_replay_refuses_vehicle_model_keys_and_a_longer_duration(
+        tmp_path: Path) -> None:
+    s = _load(tmp_path, _log())
+    assert s.duration == pytest.approx(1.99)  # the log's length
+    with pytest.raises(UserError, match=r"duration = 5 s is longer than the recording"):
+        s.replace(duration=5.0)
+    data = _motion_dict("log.csv")
+    data["vehicle"] = {"mu": 0.5, "seat_y": 0.37}
+    with pytest.raises(UserError, match=r"\[vehicle\] mu: a motion replay has no vehicle"):
+        from_dict(data, source=str(tmp_path / "s.toml"))
+
+
 def test_duplicates_merged_and_saturation_dropped(tmp_path: Path) -> None:
     log = _log()
     log = pd.concat([log, log.iloc[[30, 31]]]).sort_index(kind="stable").reset_index(drop=True)
