@@ -9,6 +9,7 @@ replays any log, no rebuild per drive. Inputs are the vehicle role's, declared a
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 from pythonfmu import Fmi2Causality, Fmi2Variability, String
 
@@ -16,6 +17,8 @@ from fmi_slave.core_slave import CoreSlave, Var
 from recorded_vehicle.core import MotionTable, RecordedModel, RecordedParams
 
 _DEFAULTS = RecordedParams()
+#: The motion table read from the FMU's resources when the String parameter is empty.
+RECORDING_FILE = "recording.csv"
 _NOT_USED = "not used: the motion is recorded"
 
 _OUTPUTS = {
@@ -80,4 +83,8 @@ class RecordedVehicle(CoreSlave):
         return RecordedParams(**values).validate()
 
     def make_model(self, params: RecordedParams) -> RecordedModel:
-        return RecordedModel(params, MotionTable.from_text(self.recording))
+        text = self.recording
+        if not text:  # an exported system's recorded vehicle carries its table (docs/ssp.md)
+            path = Path(self.resources) / RECORDING_FILE
+            text = path.read_text(encoding="utf-8") if path.is_file() else ""
+        return RecordedModel(params, MotionTable.from_text(text))

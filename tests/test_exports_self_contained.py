@@ -180,3 +180,27 @@ def test_open_inputs_still_export_and_refuse_closed_loops(fmu_dir, tmp_path, cur
     ctl = load(ROOT / "scenarios" / "case2-2.toml").replace(controller_fmu="PassiveController.fmu")
     with pytest.raises(UserError, match="controller"):
         ssp.export_ssp(ctl, tmp_path / "y.ssp", fmu_dir, build=False)
+
+
+@pytest.mark.parametrize("mode", ["motion", "vehicle"])
+def test_recorded_drive_exports_run_without_input_and_agree(mode, fmu_dir, tmp_path):
+    # Motion replay: RecordedVehicle.fmu carries the table in its resources, no source.
+    # Vehicle-level replay: the recorded steering and speed go in ScenarioCommands.fmu.
+    s = load(ROOT / "scenarios" / f"recorded-{mode}.toml").replace(duration=20.0)
+    ref = run_scenario(s, fmu_dir, build=False).df
+    path = ssp.export_ssp(s, tmp_path / f"{mode}.ssp", fmu_dir, build=False)
+    with zipfile.ZipFile(path) as zf:
+        names = zf.namelist()
+    assert ("resources/ScenarioCommands.fmu" in names) == (mode == "vehicle")
+    df = ssp.simulate(path, s, s.step)
+    cf = container.simulate(container.build_container(s, tmp_path / "R.fmu", fmu_dir,
+                                                      build=False), s)
+    for name, out in (("ssp", df), ("container", cf)):
+        # FMPy's Jacobi masters: one step of lag per link against the orchestrator's order.
+        err = rms_diff(out, ref, "head_roll", t_min=5.0) / _rms(ref["head_roll"])
+        msi = out["msi"].iloc[-1] / ref["msi"].iloc[-1] - 1.0
+        print(f"{mode} {name}: head roll rms diff {err:.2%}, final MSI {msi:+.2%}")
+        assert err < 0.05
+        assert abs(msi) < 0.05
+    with pytest.raises(UserError, match="open-inputs" if mode == "motion" else "closed-loop"):
+        ssp.export_ssp(s, tmp_path / "open.ssp", fmu_dir, build=False, open_inputs=True)

@@ -39,6 +39,7 @@ from orchestrator.inputs.scenario import Scenario
 COMMANDS_FMU = "ScenarioCommands.fmu"
 COMMANDS_TABLE = "resources/commands.csv"
 ROUTE_TABLE = "resources/route.csv"
+RECORDING_TABLE = "resources/recording.csv"
 
 #: Outputs exposed as outputs of the system itself (every FMU output stays a connector of its
 #: component); the source's are added when there is one.
@@ -119,6 +120,19 @@ def command_table(scenario: Scenario) -> bytes:
     return table.to_text().encode()
 
 
+def _motion_replay(scenario: Scenario) -> bool:
+    return scenario.recording is not None and scenario.recording.mode == "motion"
+
+
+def _motion_table(scenario: Scenario) -> bytes:
+    """A motion replay's table for RecordedVehicle.fmu (docs/recorded.md)."""
+    from orchestrator.recordings.imu_replay import motion_table
+
+    spec = scenario.recording
+    table = motion_table(spec, spec.log(), scenario.duration, scenario.step)
+    return table.to_text().encode()
+
+
 def _refuse(scenario: Scenario, open_inputs: bool) -> None:
     if scenario.coupling != "one-way":
         raise UserError(f"{scenario.source or scenario.name}: coupling = {scenario.coupling!r}; "
@@ -128,6 +142,10 @@ def _refuse(scenario: Scenario, open_inputs: bool) -> None:
         raise UserError(f"{scenario.source or scenario.name}: a [controller] is not part of "
                         "the exported system; drop the [controller] table or run it with "
                         "`mscosim run`")
+    if open_inputs and _motion_replay(scenario):
+        raise UserError(f"{scenario.source or scenario.name}: a motion replay has no steering "
+                        "input to leave open (the recorded vehicle carries its motion); export "
+                        "it without --open-inputs")
     if open_inputs and (scenario.route is not None or scenario.speed is not None):
         what = "[route]" if scenario.route is not None else "[speed] profile"
         raise UserError(f"{scenario.source or scenario.name}: a {what} is closed-loop (the "
@@ -196,7 +214,10 @@ def build_system(scenario: Scenario, fmu_dir: Path | None = None, build: bool = 
     inputs: list[tuple[str, str]] = []
     outputs = list(SYSTEM_OUTPUTS)
     source = None
-    if open_inputs:
+    if _motion_replay(scenario):  # the recorded vehicle carries its motion, needs no source
+        payload["vehicle"] = with_resource(fmus["vehicle"], RECORDING_TABLE,
+                                           _motion_table(scenario))
+    elif open_inputs:
         inputs.append(("steer", "rad"))
         links.append(Link(None, "steer", "vehicle", "steer"))
     else:
