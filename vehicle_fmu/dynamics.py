@@ -104,10 +104,13 @@ substeps.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from fmi_slave.jit import ENABLED as _JIT
+from fmi_slave.jit import buffer, jit, vector
 
 from .params import VehicleParams
 from .seat import seat_acceleration, seat_velocity
@@ -149,6 +152,9 @@ INPUT_NAMES: tuple[str, ...] = (
     "ax_cmd",  # m/s^2  commanded longitudinal acceleration (0: hold the speed)
     "roll_moment_cmd",  # N m  active anti-roll moment on the body, about +x
 )
+
+_SPEED = STATE_NAMES.index("speed")
+_AX_ACT = STATE_NAMES.index("ax_act")
 
 #: Inputs a caller may leave out of an input vector (trailing, 0 when absent): a lateral-only
 #: input (steer and the passenger's reactions) drives the car at constant speed, as before
@@ -209,460 +215,541 @@ DEFAULT_MAX_SUBSTEP = 0.025
 # monolithic reference the co-simulation error is the same as with 0.5 (docs/convergence.md).
 _STIFF_LAMBDA_H = 1.0
 
-_Accel = Callable[..., tuple[float, ...]]
+# Derived constants of one parameter set, in the order every kernel unpacks them (the kernels
+# are module-level so that numba can compile them; the frozen VehicleParams stays the API and
+# is converted once, by _constants).
+_K_NAMES: tuple[str, ...] = (
+    "a", "b", "half", "hp", "m_t", "m_s", "mu0", "a_s", "c_f", "c_r", "two_c_f", "two_c_r",
+    "k_f", "k_r", "d_f", "d_r", "arb_f", "arb_r", "act_t", "sx", "sy", "sz", "inv_jz",
+    "inv_ms", "inv_mt", "inv_jq", "ms_hq", "ms_g_hq", "fz_static_f", "fz_static_r",
+    "unsprung_f", "unsprung_r", "long_transfer", "h_rc_t", "ms_g_hp", "ms_hp", "ext_y_arm",
+    "i11", "i12", "i21", "i22", "au1", "au2", "u_low", "inv_u_low", "den_floor", "drag",
+    "roll_res", "feedforward", "hold_at_cg", "share_f", "share_r", "power", "lag",
+    "tyre_rate_speed",
+)
+(_K_A, _K_B, _K_HALF, _K_HP, _K_M_T, _K_M_S, _K_MU0, _K_A_S, _K_C_F, _K_C_R, _K_TWO_C_F,
+ _K_TWO_C_R) = range(12)
+_K_SX = _K_NAMES.index("sx")
+_K_U_LOW = _K_NAMES.index("u_low")
+_K_INV_JZ = _K_NAMES.index("inv_jz")
+_K_SHARE_F, _K_SHARE_R, _K_POWER, _K_LAG, _K_TYRE_RATE = (_K_NAMES.index(n) for n in (
+    "share_f", "share_r", "power", "lag", "tyre_rate_speed"))
 
 
-def _build_kernels(p: VehicleParams) -> tuple[_Accel, Callable[..., list[float]]]:
-    """Return (accel, advance) closures with every derived constant bound as a cell variable.
-
-    Closures rather than attribute look-ups: the RHS runs ~10^7 times in a two-hour ride and
-    reading a closure cell is the cheapest variable access CPython offers after a local.
-    """
-    a = float(p.a)
-    b = float(p.b)
+def _constants(p: VehicleParams) -> tuple[float, ...]:
+    """The derived constants of ``p`` in the order of _K_NAMES (plain floats)."""
+    a, b = float(p.a), float(p.b)
     half = 0.5 * p.track
     inv_track = 1.0 / p.track
-    hp = p.roll_arm
-    hq = p.pitch_arm
-    h_rc = float(p.h_rc)
-    m_t = float(p.m_total)
-    m_s = float(p.m_sprung)
-    m_u = p.m_unsprung
-    length = p.wheelbase
-    g = float(p.gravity)
-    mu0 = float(p.mu)
-    a_s = float(p.a_s)
-    c_f = float(p.c_f)
-    c_r = float(p.c_r)
-    two_c_f = 2.0 * c_f
-    two_c_r = 2.0 * c_r
-    k_f = float(p.k_susp_f)
-    k_r = float(p.k_susp_r)
-    d_f = float(p.c_susp_f)
-    d_r = float(p.c_susp_r)
-    arb_f = p.k_arb_f * inv_track
-    arb_r = p.k_arb_r * inv_track
-    # The active roll moment acts like an active anti-roll bar, split evenly between the axles.
-    act_t = 0.5 * inv_track
-    sx = float(p.seat_x)
-    sy = float(p.seat_y)
-    sz = float(p.seat_z)
-    inv_jz = 1.0 / p.j_z
-    inv_ms = 1.0 / m_s
-    inv_mt = 1.0 / m_t
-    inv_jq = 1.0 / (p.j_y + m_s * hq * hq)
-    ms_hq = m_s * hq
-    ms_g_hq = m_s * g * hq
-    fz_static_f = m_t * g * b / (2.0 * length)
-    fz_static_r = m_t * g * a / (2.0 * length)
-    # Unsprung masses split like the static loads so that they share the CG's x position.
-    unsprung_f = (p.wheel_radius - h_rc) * m_u * b / length * inv_track
-    unsprung_r = (p.wheel_radius - h_rc) * m_u * a / length * inv_track
-    # Longitudinal load transfer per wheel that bypasses the pitch springs: the sprung mass's
-    # inertia at the pitch axis (anti-dive/anti-squat) and the unsprung masses' own.
-    long_transfer = (m_s * p.h_pc + m_u * p.wheel_radius) / (2.0 * length)
-    h_rc_t = h_rc * inv_track
-    ms_g_hp = m_s * g * hp
-    ms_hp = m_s * hp
-    ext_y_arm = hp + sz
+    hp, hq, h_rc = p.roll_arm, p.pitch_arm, float(p.h_rc)
+    m_t, m_s, m_u = float(p.m_total), float(p.m_sprung), p.m_unsprung
+    length, g = p.wheelbase, float(p.gravity)
     # Inverse of the constant lateral/roll mass matrix [[m_T, m_u hp], [-m_s hp, J_x]].
     det = m_t * p.j_x + m_u * m_s * hp * hp
-    i11 = p.j_x / det
-    i12 = -m_u * hp / det
-    i21 = m_s * hp / det
-    i22 = m_t / det
-    # Unsprung acceleration a_u = dV/dt + hp dp/dt + U r, as a combination of R1, R2.
-    au1 = i11 + hp * i21
-    au2 = i12 + hp * i22
+    i11, i12, i21, i22 = p.j_x / det, -m_u * hp / det, m_s * hp / det, m_t / det
     u_low = float(p.u_low)
-    inv_u_low = 1.0 / u_low
-    den_floor = 1e-9 * u_low
-    drag = 0.5 * p.air_density * p.drag_area
-    roll_res = p.f_roll * m_t * g
-    feedforward = p.road_load_feedforward == 1.0
-    hold_at_cg = p.speed_hold_at_cg == 1.0
-    share_f = float(p.drive_front_share)
-    share_r = 1.0 - share_f
-    power = float(p.drive_power)
+    values = {
+        "a": a, "b": b, "half": half, "hp": hp, "m_t": m_t, "m_s": m_s, "mu0": float(p.mu),
+        "a_s": float(p.a_s), "c_f": float(p.c_f), "c_r": float(p.c_r),
+        "two_c_f": 2.0 * p.c_f, "two_c_r": 2.0 * p.c_r,
+        "k_f": float(p.k_susp_f), "k_r": float(p.k_susp_r), "d_f": float(p.c_susp_f),
+        "d_r": float(p.c_susp_r), "arb_f": p.k_arb_f * inv_track, "arb_r": p.k_arb_r * inv_track,
+        # The active roll moment acts like an active anti-roll bar, split evenly between the
+        # axles.
+        "act_t": 0.5 * inv_track,
+        "sx": float(p.seat_x), "sy": float(p.seat_y), "sz": float(p.seat_z),
+        "inv_jz": 1.0 / p.j_z, "inv_ms": 1.0 / m_s, "inv_mt": 1.0 / m_t,
+        "inv_jq": 1.0 / (p.j_y + m_s * hq * hq), "ms_hq": m_s * hq, "ms_g_hq": m_s * g * hq,
+        "fz_static_f": m_t * g * b / (2.0 * length), "fz_static_r": m_t * g * a / (2.0 * length),
+        # Unsprung masses split like the static loads so that they share the CG's x position.
+        "unsprung_f": (p.wheel_radius - h_rc) * m_u * b / length * inv_track,
+        "unsprung_r": (p.wheel_radius - h_rc) * m_u * a / length * inv_track,
+        # Longitudinal load transfer per wheel that bypasses the pitch springs: the sprung
+        # mass's inertia at the pitch axis (anti-dive/anti-squat) and the unsprung masses' own.
+        "long_transfer": (m_s * p.h_pc + m_u * p.wheel_radius) / (2.0 * length),
+        "h_rc_t": h_rc * inv_track, "ms_g_hp": m_s * g * hp, "ms_hp": m_s * hp,
+        "ext_y_arm": hp + p.seat_z,
+        "i11": i11, "i12": i12, "i21": i21, "i22": i22,
+        # Unsprung acceleration a_u = dV/dt + hp dp/dt + U r, as a combination of R1, R2.
+        "au1": i11 + hp * i21, "au2": i12 + hp * i22,
+        "u_low": u_low, "inv_u_low": 1.0 / u_low, "den_floor": 1e-9 * u_low,
+        "drag": 0.5 * p.air_density * p.drag_area, "roll_res": p.f_roll * m_t * g,
+        "feedforward": 1.0 if p.road_load_feedforward == 1.0 else 0.0,
+        "hold_at_cg": 1.0 if p.speed_hold_at_cg == 1.0 else 0.0,
+        "share_f": float(p.drive_front_share), "share_r": 1.0 - p.drive_front_share,
+        "power": float(p.drive_power), "lag": 1.0 / p.tau_ax,
+        # Fastest tyre (lateral/yaw) decay rate times the speed, from the diagonal of the
+        # bicycle matrix (1/s times m/s): the rate is this over max(U, u_low).
+        "tyre_rate_speed": 2.0 * (p.c_f + p.c_r) / p.m_total + 2.0 * (
+            p.a**2 * p.c_f + p.b**2 * p.c_r) / p.j_z,
+    }
+    return tuple(float(values[name]) for name in _K_NAMES)
 
-    def dugoff(t: float, fz: float, two_c: float, c: float, speed: float) -> float:
-        # Inlined copy of dugoff.lateral_force_scalar (tests keep them identical); a local
-        # closure avoids the keyword/default handling of the public function.
-        if fz <= 0.0:
-            return 0.0
-        abs_t = t if t >= 0.0 else -t
-        mu = mu0 * (1.0 - a_s * speed * abs_t)
-        if mu <= 0.0:
-            return 0.0
-        grip = mu * fz
-        demand = two_c * abs_t
-        if grip >= demand:
-            return c * t
-        force = grip - grip * grip / (2.0 * demand)
-        return force if t > 0.0 else -force
 
-    def grip_of(t: float, fz: float, speed: float) -> float:
-        # Dugoff's speed-reduced friction times load (N): the most force the tyre can give.
-        if fz <= 0.0:
-            return 0.0
-        mu = mu0 * (1.0 - a_s * speed * (t if t >= 0.0 else -t))
-        return mu * fz if mu > 0.0 else 0.0
+@jit
+def _dugoff(t: float, fz: float, two_c: float, c: float, speed: float, mu0: float,
+            a_s: float) -> float:
+    # Copy of dugoff.lateral_force_scalar (tests keep them identical) without its keyword
+    # and default handling.
+    if fz <= 0.0:
+        return 0.0
+    abs_t = t if t >= 0.0 else -t
+    mu = mu0 * (1.0 - a_s * speed * abs_t)
+    if mu <= 0.0:
+        return 0.0
+    grip = mu * fz
+    demand = two_c * abs_t
+    if grip >= demand:
+        return c * t
+    force = grip - grip * grip / (2.0 * demand)
+    return force if t > 0.0 else -force
 
-    def lateral(t: float, grip: float, two_c: float, c: float) -> float:
-        # Dugoff's lateral force at zero slip for a given grip (dugoff.lateral_force_scalar
-        # with mu fz = grip; tests keep the two identical).
-        abs_t = t if t >= 0.0 else -t
-        demand = two_c * abs_t
-        if grip >= demand:
-            return c * t
-        if grip <= 0.0:
-            return 0.0
-        force = grip - grip * grip / (2.0 * demand)
-        return force if t > 0.0 else -force
 
-    def combined(t: float, grip: float, fx: float, two_c: float, c: float) -> tuple[float, float]:
-        # The longitudinal force fx is imposed (quasi-static wheel slip), up to the grip; the
-        # lateral force follows Dugoff's law within the friction left over (friction ellipse).
-        if fx > grip:
-            return grip, 0.0
-        if fx < -grip:
-            return -grip, 0.0
-        if fx == 0.0:
-            return 0.0, lateral(t, grip, two_c, c)
-        return fx, lateral(t, math.sqrt(grip * grip - fx * fx), two_c, c)
+@jit
+def _grip_of(t: float, fz: float, speed: float, mu0: float, a_s: float) -> float:
+    # Dugoff's speed-reduced friction times load (N): the most force the tyre can give.
+    if fz <= 0.0:
+        return 0.0
+    mu = mu0 * (1.0 - a_s * speed * (t if t >= 0.0 else -t))
+    return mu * fz if mu > 0.0 else 0.0
 
-    def accel(
-        v: float,
-        r: float,
-        pr: float,
-        phi: float,
-        w: float,
-        z: float,
-        u: float,
-        q: float,
-        th: float,
-        aa: float,
-        sd: float,
-        cd: float,
-        fey: float,
-        fez: float,
-        mx: float,
-        mroll: float,
-        detail: bool = False,
-    ) -> tuple[float, ...]:
-        """(dV/dt, dr/dt, dp/dt, dW/dt, dU/dt, dq/dt) for steering sin/cos (sd, cd), the
-        actuators' acceleration aa and the external loads."""
-        # Expressions are grouped as (left op right) pairs so that mirroring the input swaps
-        # left and right terms exactly and the mirrored run is bitwise the negated one.
-        ue = u if u > u_low else u_low
-        fade = 1.0 if u >= u_low else (u if u > 0.0 else 0.0) * inv_u_low
-        ul = ue - half * r
-        ur = ue + half * r
-        vf = v + a * r + hp * pr
-        vr = v - b * r + hp * pr
-        td = sd / cd
-        den = ul + vf * td
-        t_fl = (ul * td - vf) / (den if den > den_floor else den_floor)
-        den = ur + vf * td
-        t_fr = (ur * td - vf) / (den if den > den_floor else den_floor)
-        t_rl = -vr / (ul if ul > den_floor else den_floor)
-        t_rr = -vr / (ur if ur > den_floor else den_floor)
 
-        zf = z - a * th
-        zb = z + b * th
-        wf = w - a * q
-        wb = w + b * q
-        bar_f = arb_f * phi - act_t * mroll
-        bar_r = arb_r * phi - act_t * mroll
-        s_fl = (-k_f * (zf + half * phi) - d_f * (wf + half * pr)) - bar_f
-        s_fr = (-k_f * (zf - half * phi) - d_f * (wf - half * pr)) + bar_f
-        s_rl = (-k_r * (zb + half * phi) - d_r * (wb + half * pr)) - bar_r
-        s_rr = (-k_r * (zb - half * phi) - d_r * (wb - half * pr)) + bar_r
+@jit
+def _lateral(t: float, grip: float, two_c: float, c: float) -> float:
+    # Dugoff's lateral force for a given grip (dugoff.lateral_force_scalar with mu fz = grip;
+    # tests keep the two identical).
+    abs_t = t if t >= 0.0 else -t
+    demand = two_c * abs_t
+    if grip >= demand:
+        return c * t
+    if grip <= 0.0:
+        return 0.0
+    force = grip - grip * grip / (2.0 * demand)
+    return force if t > 0.0 else -force
 
-        r2 = (
-            half * ((s_fl - s_fr) + (s_rl - s_rr))
-            + ms_g_hp * phi
-            + ms_hp * (u * r - pr * w)
-            - ext_y_arm * fey
-            + sy * fez
-            + mx
-        )
-        r1_rest = fey - m_t * u * r + m_s * pr * w
 
-        # Longitudinal transfer from the acceleration the actuators ask for: exact while the
-        # tyres deliver it; at the friction limit the car decelerates less and the transfer
-        # is overstated by the shortfall.
-        road = drag * u * u + (roll_res if u > 0.0 else 0.0)
-        ax_est = (aa if feedforward else aa - road * inv_mt) - v * r
-        tx = long_transfer * ax_est
+@jit
+def _combined(t: float, grip: float, fx: float, two_c: float, c: float) -> tuple[float, float]:
+    # The longitudinal force fx is imposed (quasi-static wheel slip), up to the grip; the
+    # lateral force follows Dugoff's law within the friction left over (friction ellipse).
+    if fx > grip:
+        return grip, 0.0
+    if fx < -grip:
+        return -grip, 0.0
+    if fx == 0.0:
+        return 0.0, _lateral(t, grip, two_c, c)
+    return fx, _lateral(t, math.sqrt(grip * grip - fx * fx), two_c, c)
 
-        # Pass 0: suspension-only loads (plus the longitudinal transfer).
-        n_fl = fz_static_f + s_fl - tx
-        n_fr = fz_static_f + s_fr - tx
-        n_rl = fz_static_r + s_rl + tx
-        n_rr = fz_static_r + s_rr + tx
-        f_fl = dugoff(t_fl, n_fl, two_c_f, c_f, ul)
-        f_fr = dugoff(t_fr, n_fr, two_c_f, c_f, ur)
-        f_rl = dugoff(t_rl, n_rl, two_c_r, c_r, ul)
-        f_rr = dugoff(t_rr, n_rr, two_c_r, c_r, ur)
-        if fade < 1.0:
-            f_fl *= fade
-            f_fr *= fade
-            f_rl *= fade
-            f_rr *= fade
+
+@jit
+def _wheels(k, demand: float, ue: float, cd: float, sd: float, n_fl: float, n_fr: float,
+            n_rl: float, n_rr: float, t_fl: float, t_fr: float, t_rl: float, t_rr: float,
+            f_fl: float, f_fr: float, f_rl: float, f_rr: float, ul: float, ur: float,
+            fade: float, fey: float) -> tuple[float, ...]:
+    """Share the drive/brake force between the wheels, apply the friction ellipse, and
+    sum the forces: (F_y front, F_y rear, dr/dt, F_x body, the four F_x, the four F_y)."""
+    a, b, half = k[_K_A], k[_K_B], k[_K_HALF]
+    mu0, a_s = k[_K_MU0], k[_K_A_S]
+    c_f, c_r, two_c_f, two_c_r = k[_K_C_F], k[_K_C_R], k[_K_TWO_C_F], k[_K_TWO_C_R]
+    x_fl = x_fr = x_rl = x_rr = 0.0
+    if demand > 0.0:
+        cap = k[_K_POWER] / ue
+        demand = demand if demand < cap else cap
+        x_fl = x_fr = 0.5 * k[_K_SHARE_F] * demand / cd
+        x_rl = x_rr = 0.5 * k[_K_SHARE_R] * demand
+    elif demand < 0.0:
+        # Brake force in proportion to the loads: every wheel at the same share of its grip.
+        total = (n_fl + n_fr) + (n_rl + n_rr)
+        per_n = demand / total if total > 0.0 else 0.0
+        x_fl = per_n * (n_fl if n_fl > 0.0 else 0.0) / cd
+        x_fr = per_n * (n_fr if n_fr > 0.0 else 0.0) / cd
+        x_rl = per_n * (n_rl if n_rl > 0.0 else 0.0)
+        x_rr = per_n * (n_rr if n_rr > 0.0 else 0.0)
+    # Only tyres with a drive or brake force need the combined law (and their grip again).
+    if x_fl != 0.0 or x_fr != 0.0:
+        x_fl, f_fl = _combined(t_fl, _grip_of(t_fl, n_fl, ul, mu0, a_s), x_fl, two_c_f, c_f)
+        x_fr, f_fr = _combined(t_fr, _grip_of(t_fr, n_fr, ur, mu0, a_s), x_fr, two_c_f, c_f)
+        f_fl *= fade
+        f_fr *= fade
+    if x_rl != 0.0 or x_rr != 0.0:
+        x_rl, f_rl = _combined(t_rl, _grip_of(t_rl, n_rl, ul, mu0, a_s), x_rl, two_c_r, c_r)
+        x_rr, f_rr = _combined(t_rr, _grip_of(t_rr, n_rr, ur, mu0, a_s), x_rr, two_c_r, c_r)
+        f_rl *= fade
+        f_rr *= fade
+    fy_f = (f_fl + f_fr) * cd + (x_fl + x_fr) * sd
+    fy_r = f_rl + f_rr
+    rd = (
+        a * fy_f
+        - b * fy_r
+        + half * sd * (f_fl - f_fr)
+        + half * (cd * (x_fr - x_fl) + (x_rr - x_rl))
+        + k[_K_SX] * fey
+    ) * k[_K_INV_JZ]
+    fx_body = ((x_fl + x_fr) * cd - (f_fl + f_fr) * sd) + (x_rl + x_rr)
+    return fy_f, fy_r, rd, fx_body, x_fl, x_fr, x_rl, x_rr, f_fl, f_fr, f_rl, f_rr
+
+
+@jit
+def _accel(k, v: float, r: float, pr: float, phi: float, w: float, z: float, u: float,
+           q: float, th: float, aa: float, sd: float, cd: float, fey: float, fez: float,
+           mx: float, mroll: float) -> tuple[float, ...]:
+    """(dV/dt, dr/dt, dp/dt, dW/dt, dU/dt, dq/dt, the four normal loads, the four lateral and
+    the four longitudinal tyre forces) for steering sin/cos (sd, cd), the actuators'
+    acceleration aa and the external loads; ``k`` holds the constants of _K_NAMES."""
+    (a, b, half, hp, m_t, m_s, mu0, a_s, c_f, c_r, two_c_f, two_c_r, k_f, k_r, d_f, d_r,
+     arb_f, arb_r, act_t, sx, sy, sz, inv_jz, inv_ms, inv_mt, inv_jq, ms_hq, ms_g_hq,
+     fz_static_f, fz_static_r, unsprung_f, unsprung_r, long_transfer, h_rc_t, ms_g_hp, ms_hp,
+     ext_y_arm, i11, i12, i21, i22, au1, au2, u_low, inv_u_low, den_floor, drag, roll_res,
+     feedforward, hold_at_cg, share_f, share_r, power, lag, tyre_rate_speed) = k
+    # Expressions are grouped as (left op right) pairs so that mirroring the input swaps
+    # left and right terms exactly and the mirrored run is bitwise the negated one.
+    ue = u if u > u_low else u_low
+    fade = 1.0 if u >= u_low else (u if u > 0.0 else 0.0) * inv_u_low
+    ul = ue - half * r
+    ur = ue + half * r
+    vf = v + a * r + hp * pr
+    vr = v - b * r + hp * pr
+    td = sd / cd
+    den = ul + vf * td
+    t_fl = (ul * td - vf) / (den if den > den_floor else den_floor)
+    den = ur + vf * td
+    t_fr = (ur * td - vf) / (den if den > den_floor else den_floor)
+    t_rl = -vr / (ul if ul > den_floor else den_floor)
+    t_rr = -vr / (ur if ur > den_floor else den_floor)
+
+    zf = z - a * th
+    zb = z + b * th
+    wf = w - a * q
+    wb = w + b * q
+    bar_f = arb_f * phi - act_t * mroll
+    bar_r = arb_r * phi - act_t * mroll
+    s_fl = (-k_f * (zf + half * phi) - d_f * (wf + half * pr)) - bar_f
+    s_fr = (-k_f * (zf - half * phi) - d_f * (wf - half * pr)) + bar_f
+    s_rl = (-k_r * (zb + half * phi) - d_r * (wb + half * pr)) - bar_r
+    s_rr = (-k_r * (zb - half * phi) - d_r * (wb - half * pr)) + bar_r
+
+    r2 = (
+        half * ((s_fl - s_fr) + (s_rl - s_rr))
+        + ms_g_hp * phi
+        + ms_hp * (u * r - pr * w)
+        - ext_y_arm * fey
+        + sy * fez
+        + mx
+    )
+    r1_rest = fey - m_t * u * r + m_s * pr * w
+
+    # Longitudinal transfer from the acceleration the actuators ask for: exact while the
+    # tyres deliver it; at the friction limit the car decelerates less and the transfer
+    # is overstated by the shortfall.
+    road = drag * u * u + (roll_res if u > 0.0 else 0.0)
+    ax_est = (aa if feedforward != 0.0 else aa - road * inv_mt) - v * r
+    tx = long_transfer * ax_est
+
+    # Pass 0: suspension-only loads (plus the longitudinal transfer).
+    n_fl = fz_static_f + s_fl - tx
+    n_fr = fz_static_f + s_fr - tx
+    n_rl = fz_static_r + s_rl + tx
+    n_rr = fz_static_r + s_rr + tx
+    f_fl = _dugoff(t_fl, n_fl, two_c_f, c_f, ul, mu0, a_s)
+    f_fr = _dugoff(t_fr, n_fr, two_c_f, c_f, ur, mu0, a_s)
+    f_rl = _dugoff(t_rl, n_rl, two_c_r, c_r, ul, mu0, a_s)
+    f_rr = _dugoff(t_rr, n_rr, two_c_r, c_r, ur, mu0, a_s)
+    if fade < 1.0:
+        f_fl *= fade
+        f_fr *= fade
+        f_rl *= fade
+        f_rr *= fade
+    fy_f = (f_fl + f_fr) * cd
+    fy_r = f_rl + f_rr
+    a_u = au1 * ((fy_f + fy_r) + r1_rest) + au2 * r2 + u * r
+
+    # Pass 1: add the roll-centre/unsprung transfer found from pass 0.
+    tr_f = h_rc_t * fy_f + unsprung_f * a_u
+    tr_r = h_rc_t * fy_r + unsprung_r * a_u
+    n_fl = n_fl - tr_f
+    n_fr = n_fr + tr_f
+    n_rl = n_rl - tr_r
+    n_rr = n_rr + tr_r
+    f_fl = _dugoff(t_fl, n_fl, two_c_f, c_f, ul, mu0, a_s)
+    f_fr = _dugoff(t_fr, n_fr, two_c_f, c_f, ur, mu0, a_s)
+    f_rl = _dugoff(t_rl, n_rl, two_c_r, c_r, ul, mu0, a_s)
+    f_rr = _dugoff(t_rr, n_rr, two_c_r, c_r, ur, mu0, a_s)
+    if fade < 1.0:
+        f_fl *= fade
+        f_fr *= fade
+        f_rl *= fade
+        f_rr *= fade
+
+    # Drive and brake force the longitudinal controller asks of the wheels (N); with the
+    # speed hold at the CG the road loads are balanced there instead (hold).
+    hold = 0.0
+    if feedforward == 0.0:
+        demand = m_t * aa
+    elif hold_at_cg != 0.0:
+        demand = m_t * aa
+        hold = road + sd * (f_fl + f_fr) - m_t * v * r
+    else:
+        demand = m_t * (aa - v * r) + road + sd * (f_fl + f_fr)
+    if demand == 0.0:
+        # Speed hold at the CG, or coasting: no tyre carries a longitudinal force.
         fy_f = (f_fl + f_fr) * cd
         fy_r = f_rl + f_rr
-        a_u = au1 * ((fy_f + fy_r) + r1_rest) + au2 * r2 + u * r
-
-        # Pass 1: add the roll-centre/unsprung transfer found from pass 0.
-        tr_f = h_rc_t * fy_f + unsprung_f * a_u
-        tr_r = h_rc_t * fy_r + unsprung_r * a_u
-        n_fl = n_fl - tr_f
-        n_fr = n_fr + tr_f
-        n_rl = n_rl - tr_r
-        n_rr = n_rr + tr_r
-        f_fl = dugoff(t_fl, n_fl, two_c_f, c_f, ul)
-        f_fr = dugoff(t_fr, n_fr, two_c_f, c_f, ur)
-        f_rl = dugoff(t_rl, n_rl, two_c_r, c_r, ul)
-        f_rr = dugoff(t_rr, n_rr, two_c_r, c_r, ur)
-        if fade < 1.0:
-            f_fl *= fade
-            f_fr *= fade
-            f_rl *= fade
-            f_rr *= fade
-
-        # Drive and brake force the longitudinal controller asks of the wheels (N); with the
-        # speed hold at the CG the road loads are balanced there instead (hold).
-        hold = 0.0
-        if not feedforward:
-            demand = m_t * aa
-        elif hold_at_cg:
-            demand = m_t * aa
-            hold = road + sd * (f_fl + f_fr) - m_t * v * r
-        else:
-            demand = m_t * (aa - v * r) + road + sd * (f_fl + f_fr)
-        if demand == 0.0:
-            # Speed hold at the CG, or coasting: no tyre carries a longitudinal force.
-            fy_f = (f_fl + f_fr) * cd
-            fy_r = f_rl + f_rr
-            x_fl = x_fr = x_rl = x_rr = 0.0
-            rd = (a * fy_f - b * fy_r + half * sd * (f_fl - f_fr) + sx * fey) * inv_jz
-            fx_body = -(f_fl + f_fr) * sd
-        else:
-            fy_f, fy_r, rd, fx_body, x_fl, x_fr, x_rl, x_rr, f_fl, f_fr, f_rl, f_rr = wheels(
-                demand, ue, cd, sd, n_fl, n_fr, n_rl, n_rr, t_fl, t_fr, t_rl, t_rr,
-                f_fl, f_fr, f_rl, f_rr, ul, ur, fade, fey)
-        r1 = (fy_f + fy_r) + r1_rest
-        vd = i11 * r1 + i12 * r2
-        pd = i21 * r1 + i22 * r2
-        wd = (((s_fl + s_fr) + (s_rl + s_rr)) + fez) * inv_ms - pr * v
-        ud = v * r + ((fx_body + hold) - road) * inv_mt
-        if u <= 0.0 and ud < 0.0:
-            ud = 0.0  # the brakes hold a stopped car; it never rolls backwards
-        ax = ud - v * r
-        qd = (
-            b * (s_rl + s_rr) - a * (s_fl + s_fr) - ms_hq * ax + ms_g_hq * th - sx * fez
-        ) * inv_jq
-        if detail:
-            return (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
-                    x_fl, x_fr, x_rl, x_rr)
-        return (vd, rd, pd, wd, ud, qd)
-
-    def wheels(demand: float, ue: float, cd: float, sd: float, n_fl: float, n_fr: float,
-               n_rl: float, n_rr: float, t_fl: float, t_fr: float, t_rl: float, t_rr: float,
-               f_fl: float, f_fr: float, f_rl: float, f_rr: float, ul: float, ur: float,
-               fade: float, fey: float) -> tuple[float, ...]:
-        """Share the drive/brake force between the wheels, apply the friction ellipse, and
-        sum the forces: (F_y front, F_y rear, dr/dt, F_x body, the four F_x, the four F_y)."""
-        if demand > 0.0:
-            cap = power / ue
-            demand = demand if demand < cap else cap
-            x_fl = x_fr = 0.5 * share_f * demand / cd
-            x_rl = x_rr = 0.5 * share_r * demand
-        elif demand < 0.0:
-            # Brake force in proportion to the loads: every wheel at the same share of its grip.
-            total = (n_fl + n_fr) + (n_rl + n_rr)
-            per_n = demand / total if total > 0.0 else 0.0
-            x_fl = per_n * (n_fl if n_fl > 0.0 else 0.0) / cd
-            x_fr = per_n * (n_fr if n_fr > 0.0 else 0.0) / cd
-            x_rl = per_n * (n_rl if n_rl > 0.0 else 0.0)
-            x_rr = per_n * (n_rr if n_rr > 0.0 else 0.0)
-        # Only tyres with a drive or brake force need the combined law (and their grip again).
-        if x_fl != 0.0 or x_fr != 0.0:
-            x_fl, f_fl = combined(t_fl, grip_of(t_fl, n_fl, ul), x_fl, two_c_f, c_f)
-            x_fr, f_fr = combined(t_fr, grip_of(t_fr, n_fr, ur), x_fr, two_c_f, c_f)
-            f_fl *= fade
-            f_fr *= fade
-        if x_rl != 0.0 or x_rr != 0.0:
-            x_rl, f_rl = combined(t_rl, grip_of(t_rl, n_rl, ul), x_rl, two_c_r, c_r)
-            x_rr, f_rr = combined(t_rr, grip_of(t_rr, n_rr, ur), x_rr, two_c_r, c_r)
-            f_rl *= fade
-            f_rr *= fade
-        fy_f = (f_fl + f_fr) * cd + (x_fl + x_fr) * sd
-        fy_r = f_rl + f_rr
-        rd = (
-            a * fy_f
-            - b * fy_r
-            + half * sd * (f_fl - f_fr)
-            + half * (cd * (x_fr - x_fl) + (x_rr - x_rl))
-            + sx * fey
-        ) * inv_jz
-        fx_body = ((x_fl + x_fr) * cd - (f_fl + f_fr) * sd) + (x_rl + x_rr)
-        return fy_f, fy_r, rd, fx_body, x_fl, x_fr, x_rl, x_rr, f_fl, f_fr, f_rl, f_rr
-
-    def advance(
-        x: Sequence[float], u0: Sequence[float], u1: Sequence[float], h: float, n: int
-    ) -> list[float]:
-        """RK4 over n substeps of h / n, input linear from u0 to u1 (plain floats in and out)."""
-        v, r, pr, phi, w, z, psi, px, py, u, q, th, aa = x
-        d0, y0, z0, m0, c0, o0 = u0
-        dd = u1[0] - d0
-        dy = u1[1] - y0
-        dz = u1[2] - z0
-        dm = u1[3] - m0
-        dc = u1[4] - c0
-        do = u1[5] - o0
-        hs = h / n
-        h2 = 0.5 * hs
-        h6 = hs / 6.0
-        inv_n = 1.0 / n
-        sd_a = math.sin(d0)
-        cd_a = math.cos(d0)
-        sin = math.sin
-        cos = math.cos
-        lag = 1.0 / tau
-        for k in range(n):
-            s_m = (k + 0.5) * inv_n
-            s_b = (k + 1) * inv_n
-            s_a = k * inv_n
-            ya = y0 + dy * s_a
-            za = z0 + dz * s_a
-            ma = m0 + dm * s_a
-            ca = c0 + dc * s_a
-            oa = o0 + do * s_a
-            dl_m = d0 + dd * s_m
-            sd_m = sin(dl_m)
-            cd_m = cos(dl_m)
-            ym = y0 + dy * s_m
-            zm = z0 + dz * s_m
-            mm = m0 + dm * s_m
-            cm = c0 + dc * s_m
-            om = o0 + do * s_m
-            dl_b = d0 + dd * s_b
-            sd_b = sin(dl_b)
-            cd_b = cos(dl_b)
-            yb = y0 + dy * s_b
-            zb = z0 + dz * s_b
-            mb = m0 + dm * s_b
-            cb = c0 + dc * s_b
-            ob = o0 + do * s_b
-
-            # stage 1
-            a1, b1, c1, e1, g1, j1 = accel(v, r, pr, phi, w, z, u, q, th, aa, sd_a, cd_a,
-                                           ya, za, ma, oa)
-            l1 = (ca - aa) * lag
-            cp = cos(psi)
-            sp = sin(psi)
-            x1 = u * cp - v * sp
-            q1 = u * sp + v * cp
-            # stage 2
-            v2 = v + h2 * a1
-            r2 = r + h2 * b1
-            p2 = pr + h2 * c1
-            f2 = phi + h2 * pr
-            w2 = w + h2 * e1
-            z2 = z + h2 * w
-            s2 = psi + h2 * r
-            u2 = u + h2 * g1
-            k2 = q + h2 * j1
-            t2 = th + h2 * q
-            n2 = aa + h2 * l1
-            a2, b2, c2, e2, g2, j2 = accel(v2, r2, p2, f2, w2, z2, u2, k2, t2, n2, sd_m, cd_m,
-                                           ym, zm, mm, om)
-            l2 = (cm - n2) * lag
-            cp = cos(s2)
-            sp = sin(s2)
-            x2 = u2 * cp - v2 * sp
-            q2 = u2 * sp + v2 * cp
-            # stage 3
-            v3 = v + h2 * a2
-            r3 = r + h2 * b2
-            p3 = pr + h2 * c2
-            f3 = phi + h2 * p2
-            w3 = w + h2 * e2
-            z3 = z + h2 * w2
-            s3 = psi + h2 * r2
-            u3 = u + h2 * g2
-            k3 = q + h2 * j2
-            t3 = th + h2 * k2
-            n3 = aa + h2 * l2
-            a3, b3, c3, e3, g3, j3 = accel(v3, r3, p3, f3, w3, z3, u3, k3, t3, n3, sd_m, cd_m,
-                                           ym, zm, mm, om)
-            l3 = (cm - n3) * lag
-            cp = cos(s3)
-            sp = sin(s3)
-            x3 = u3 * cp - v3 * sp
-            q3 = u3 * sp + v3 * cp
-            # stage 4
-            v4 = v + hs * a3
-            r4 = r + hs * b3
-            p4 = pr + hs * c3
-            f4 = phi + hs * p3
-            w4 = w + hs * e3
-            z4 = z + hs * w3
-            s4 = psi + hs * r3
-            u4 = u + hs * g3
-            k4 = q + hs * j3
-            t4 = th + hs * k3
-            n4 = aa + hs * l3
-            a4, b4, c4, e4, g4, j4 = accel(v4, r4, p4, f4, w4, z4, u4, k4, t4, n4, sd_b, cd_b,
-                                           yb, zb, mb, ob)
-            l4 = (cb - n4) * lag
-            cp = cos(s4)
-            sp = sin(s4)
-            x4 = u4 * cp - v4 * sp
-            q4 = u4 * sp + v4 * cp
-
-            # Positions first: their stage derivatives are the old velocities.
-            phi = phi + h6 * (pr + 2.0 * (p2 + p3) + p4)
-            z = z + h6 * (w + 2.0 * (w2 + w3) + w4)
-            psi = psi + h6 * (r + 2.0 * (r2 + r3) + r4)
-            px = px + h6 * (x1 + 2.0 * (x2 + x3) + x4)
-            py = py + h6 * (q1 + 2.0 * (q2 + q3) + q4)
-            th = th + h6 * (q + 2.0 * (k2 + k3) + k4)
-            v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
-            r = r + h6 * (b1 + 2.0 * (b2 + b3) + b4)
-            pr = pr + h6 * (c1 + 2.0 * (c2 + c3) + c4)
-            w = w + h6 * (e1 + 2.0 * (e2 + e3) + e4)
-            u = u + h6 * (g1 + 2.0 * (g2 + g3) + g4)
-            q = q + h6 * (j1 + 2.0 * (j2 + j3) + j4)
-            aa = aa + h6 * (l1 + 2.0 * (l2 + l3) + l4)
-            if u < 0.0:
-                u = 0.0  # a stage may overshoot the stop by a rounding error
-            sd_a = sd_b
-            cd_a = cd_b
-        return [v, r, pr, phi, w, z, psi, px, py, u, q, th, aa]
-
-    tau = float(p.tau_ax)
-    return accel, advance
-
-
-def _as_floats(values: ArrayLike, size: int, what: str, optional: int = 0) -> list[float]:
-    """Plain Python floats: scalar arithmetic on them is ~3x faster than on numpy scalars.
-
-    Up to ``optional`` trailing entries may be left out; they are 0.
-    """
-    if type(values) is np.ndarray:
-        out = values.tolist()
+        x_fl = x_fr = x_rl = x_rr = 0.0
+        rd = (a * fy_f - b * fy_r + half * sd * (f_fl - f_fr) + sx * fey) * inv_jz
+        fx_body = -(f_fl + f_fr) * sd
     else:
-        out = [float(v) for v in values]  # type: ignore[union-attr]
-    if not size - optional <= len(out) <= size:
+        fy_f, fy_r, rd, fx_body, x_fl, x_fr, x_rl, x_rr, f_fl, f_fr, f_rl, f_rr = _wheels(
+            k, demand, ue, cd, sd, n_fl, n_fr, n_rl, n_rr, t_fl, t_fr, t_rl, t_rr,
+            f_fl, f_fr, f_rl, f_rr, ul, ur, fade, fey)
+    r1 = (fy_f + fy_r) + r1_rest
+    vd = i11 * r1 + i12 * r2
+    pd = i21 * r1 + i22 * r2
+    wd = (((s_fl + s_fr) + (s_rl + s_rr)) + fez) * inv_ms - pr * v
+    ud = v * r + ((fx_body + hold) - road) * inv_mt
+    if u <= 0.0 and ud < 0.0:
+        ud = 0.0  # the brakes hold a stopped car; it never rolls backwards
+    ax = ud - v * r
+    qd = (
+        b * (s_rl + s_rr) - a * (s_fl + s_fr) - ms_hq * ax + ms_g_hq * th - sx * fez
+    ) * inv_jq
+    return (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
+            x_fl, x_fr, x_rl, x_rr)
+
+
+@jit
+def _tyre_rate(k, speed: float, lowest: float) -> float:
+    """VehicleModel.tyre_rate_at over the speeds from ``lowest`` to ``speed`` (1/s)."""
+    rate_speed, u_low = k[_K_TYRE_RATE], k[_K_U_LOW]
+    if lowest >= u_low:
+        return rate_speed / lowest
+    if speed >= u_low:
+        return rate_speed / u_low
+    return rate_speed * (speed if speed > 0.0 else 0.0) / (u_low * u_low)
+
+
+@jit
+def _substep(k, speed: float, lowest: float) -> float:
+    """VehicleModel.substep_at over the speeds from ``lowest`` to ``speed`` (s)."""
+    rate = _tyre_rate(k, speed, lowest)
+    return DEFAULT_MAX_SUBSTEP if rate * DEFAULT_MAX_SUBSTEP <= _STIFF_LAMBDA_H else (
+        _STIFF_LAMBDA_H / rate)
+
+
+@jit
+def _substeps(k, x, h: float) -> int:
+    """RK4 substeps of a step ``h`` from state ``x``: over the step the speed moves by about
+    ax_act h (the actuator lag keeps it from more); the substep bounds the fastest tyre mode
+    over that range, doubled."""
+    speed = x[_SPEED]
+    swing = 2.0 * abs(x[_AX_ACT]) * h
+    n = math.ceil(h / _substep(k, speed + swing, speed - swing) - 1e-9)
+    return n if n > 1 else 1
+
+
+@jit
+def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
+    """RK4 over n substeps of h / n, input linear from u0 to u1, into ``out`` (vectors of
+    :func:`fmi_slave.jit.vector`; ``k`` the constants of _K_NAMES). Returns the sum of
+    the new state: not finite if any state is not."""
+    if n <= 0:
+        n = _substeps(k, x, h)
+    v, r, pr, phi, w, z, psi, px, py, u, q, th, aa = x
+    d0, y0, z0, m0, c0, o0 = u0
+    dd = u1[0] - d0
+    dy = u1[1] - y0
+    dz = u1[2] - z0
+    dm = u1[3] - m0
+    dc = u1[4] - c0
+    do = u1[5] - o0
+    hs = h / n
+    h2 = 0.5 * hs
+    h6 = hs / 6.0
+    inv_n = 1.0 / n
+    sd_a = math.sin(d0)
+    cd_a = math.cos(d0)
+    sin = math.sin
+    cos = math.cos
+    lag = k[_K_LAG]
+    for i_sub in range(n):
+        s_m = (i_sub + 0.5) * inv_n
+        s_b = (i_sub + 1) * inv_n
+        s_a = i_sub * inv_n
+        ya = y0 + dy * s_a
+        za = z0 + dz * s_a
+        ma = m0 + dm * s_a
+        ca = c0 + dc * s_a
+        oa = o0 + do * s_a
+        dl_m = d0 + dd * s_m
+        sd_m = sin(dl_m)
+        cd_m = cos(dl_m)
+        ym = y0 + dy * s_m
+        zm = z0 + dz * s_m
+        mm = m0 + dm * s_m
+        cm = c0 + dc * s_m
+        om = o0 + do * s_m
+        dl_b = d0 + dd * s_b
+        sd_b = sin(dl_b)
+        cd_b = cos(dl_b)
+        yb = y0 + dy * s_b
+        zb = z0 + dz * s_b
+        mb = m0 + dm * s_b
+        cb = c0 + dc * s_b
+        ob = o0 + do * s_b
+
+        # stage 1
+        a1, b1, c1, e1, g1, j1 = _accel(k, v, r, pr, phi, w, z, u, q, th, aa, sd_a, cd_a,
+                                       ya, za, ma, oa)[:6]
+        l1 = (ca - aa) * lag
+        cp = cos(psi)
+        sp = sin(psi)
+        x1 = u * cp - v * sp
+        q1 = u * sp + v * cp
+        # stage 2
+        v2 = v + h2 * a1
+        r2 = r + h2 * b1
+        p2 = pr + h2 * c1
+        f2 = phi + h2 * pr
+        w2 = w + h2 * e1
+        z2 = z + h2 * w
+        s2 = psi + h2 * r
+        u2 = u + h2 * g1
+        k2 = q + h2 * j1
+        t2 = th + h2 * q
+        n2 = aa + h2 * l1
+        a2, b2, c2, e2, g2, j2 = _accel(k, v2, r2, p2, f2, w2, z2, u2, k2, t2, n2, sd_m, cd_m,
+                                       ym, zm, mm, om)[:6]
+        l2 = (cm - n2) * lag
+        cp = cos(s2)
+        sp = sin(s2)
+        x2 = u2 * cp - v2 * sp
+        q2 = u2 * sp + v2 * cp
+        # stage 3
+        v3 = v + h2 * a2
+        r3 = r + h2 * b2
+        p3 = pr + h2 * c2
+        f3 = phi + h2 * p2
+        w3 = w + h2 * e2
+        z3 = z + h2 * w2
+        s3 = psi + h2 * r2
+        u3 = u + h2 * g2
+        k3 = q + h2 * j2
+        t3 = th + h2 * k2
+        n3 = aa + h2 * l2
+        a3, b3, c3, e3, g3, j3 = _accel(k, v3, r3, p3, f3, w3, z3, u3, k3, t3, n3, sd_m, cd_m,
+                                       ym, zm, mm, om)[:6]
+        l3 = (cm - n3) * lag
+        cp = cos(s3)
+        sp = sin(s3)
+        x3 = u3 * cp - v3 * sp
+        q3 = u3 * sp + v3 * cp
+        # stage 4
+        v4 = v + hs * a3
+        r4 = r + hs * b3
+        p4 = pr + hs * c3
+        f4 = phi + hs * p3
+        w4 = w + hs * e3
+        z4 = z + hs * w3
+        s4 = psi + hs * r3
+        u4 = u + hs * g3
+        k4 = q + hs * j3
+        t4 = th + hs * k3
+        n4 = aa + hs * l3
+        a4, b4, c4, e4, g4, j4 = _accel(k, v4, r4, p4, f4, w4, z4, u4, k4, t4, n4, sd_b, cd_b,
+                                       yb, zb, mb, ob)[:6]
+        l4 = (cb - n4) * lag
+        cp = cos(s4)
+        sp = sin(s4)
+        x4 = u4 * cp - v4 * sp
+        q4 = u4 * sp + v4 * cp
+
+        # Positions first: their stage derivatives are the old velocities.
+        phi = phi + h6 * (pr + 2.0 * (p2 + p3) + p4)
+        z = z + h6 * (w + 2.0 * (w2 + w3) + w4)
+        psi = psi + h6 * (r + 2.0 * (r2 + r3) + r4)
+        px = px + h6 * (x1 + 2.0 * (x2 + x3) + x4)
+        py = py + h6 * (q1 + 2.0 * (q2 + q3) + q4)
+        th = th + h6 * (q + 2.0 * (k2 + k3) + k4)
+        v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+        r = r + h6 * (b1 + 2.0 * (b2 + b3) + b4)
+        pr = pr + h6 * (c1 + 2.0 * (c2 + c3) + c4)
+        w = w + h6 * (e1 + 2.0 * (e2 + e3) + e4)
+        u = u + h6 * (g1 + 2.0 * (g2 + g3) + g4)
+        q = q + h6 * (j1 + 2.0 * (j2 + j3) + j4)
+        aa = aa + h6 * (l1 + 2.0 * (l2 + l3) + l4)
+        if u < 0.0:
+            u = 0.0  # a stage may overshoot the stop by a rounding error
+        sd_a = sd_b
+        cd_a = cd_b
+    out[0] = v
+    out[1] = r
+    out[2] = pr
+    out[3] = phi
+    out[4] = w
+    out[5] = z
+    out[6] = psi
+    out[7] = px
+    out[8] = py
+    out[9] = u
+    out[10] = q
+    out[11] = th
+    out[12] = aa
+    # One sum tells the caller whether every state stayed finite.
+    return v + r + pr + phi + w + z + psi + px + py + u + q + th + aa
+
+
+@jit
+def _outputs(k, x, u, out) -> None:
+    """Outputs (order of OUTPUT_NAMES) for state x and input u, into ``out``."""
+    a, b, hp = k[_K_A], k[_K_B], k[_K_HP]
+    sx, sy, sz, u_low = k[_K_SX], k[_K_SX + 1], k[_K_SX + 2], k[_K_U_LOW]
+    v, r, pr, phi, w, z, psi, px, py, us, q, th, aa = x
+    delta, fey, fez, mx, mroll = u[0], u[1], u[2], u[3], u[5]
+    (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
+     x_fl, x_fr, x_rl, x_rr) = _accel(k, v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta),
+                                      math.cos(delta), fey, fez, mx, mroll)
+    svx, svy, svz = seat_velocity(us, v, w, pr, r, sx, sy, sz, q)
+    sax, say, saz = seat_acceleration(us, v, w, pr, r, vd, wd, pd, rd, sx, sy, sz, ud, q, qd)
+    ue = us if us > u_low else u_low
+    alpha_f = delta - math.atan2(v + a * r + hp * pr, ue)
+    alpha_r = -math.atan2(v - b * r + hp * pr, ue)
+    # Loads of lifted wheels are reported as 0, as the tyre sees them.
+    values = (
+        svy, svz, say, saz, phi, pr, pd, r, vd + us * r, v, rd, z, w, wd, psi, px, py, svx,
+        sax, max(n_fl, 0.0), max(n_fr, 0.0), max(n_rl, 0.0), max(n_rr, 0.0),
+        f_fl, f_fr, f_rl, f_rr, alpha_f, alpha_r, us, ud - v * r, th, q, qd,
+        x_fl, x_fr, x_rl, x_rr, aa,
+    )
+    for i in range(len(values)):
+        out[i] = values[i]
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _as_floats(values: ArrayLike, size: int, what: str, optional: int = 0) -> Any:
+    """A kernel vector (:func:`fmi_slave.jit.vector`: float64 array for numba, plain floats
+    for Python) of ``size`` entries; up to ``optional`` trailing entries may be left out,
+    they are 0."""
+    if _JIT:
+        if type(values) is np.ndarray and values.shape == (size,) and values.dtype is _F64:
+            return values  # the adapter's case: no copy
+        out = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
+        n = out.shape[0]
+    else:
+        if type(values) is np.ndarray:
+            out = values.tolist()
+        else:
+            out = [float(v) for v in values]  # type: ignore[union-attr]
+        n = len(out)
+    if not size - optional <= n <= size:
         expected = size if not optional else f"{size - optional} to {size}"
-        raise ValueError(f"{what} has {len(out)} entries, expected {expected}")
-    return out + [0.0] * (size - len(out))
+        raise ValueError(f"{what} has {n} entries, expected {expected}")
+    if n == size:
+        return out
+    return vector([*out.tolist(), *[0.0] * (size - n)] if _JIT else out + [0.0] * (size - n))
 
 
-def _inputs(u: ArrayLike, what: str) -> list[float]:
+def _inputs(u: ArrayLike, what: str) -> Any:
     return _as_floats(u, len(INPUT_NAMES), what, OPTIONAL_INPUTS)
 
 
@@ -676,15 +763,9 @@ class VehicleModel:
 
     def __init__(self, params: VehicleParams) -> None:
         self.params = params.validate()
-        self._accel, self._advance = _build_kernels(params)
-        p = params
-        # Fastest tyre (lateral/yaw) decay rate times the speed, from the diagonal of the
-        # bicycle matrix (1/s times m/s): the rate is this over max(U, u_low).
-        self._tyre_rate_speed = 2.0 * (p.c_f + p.c_r) / p.m_total + 2.0 * (
-            p.a**2 * p.c_f + p.b**2 * p.c_r
-        ) / p.j_z
-        self.tyre_rate = self.tyre_rate_at(p.initial_speed)
-        self.max_substep = self.substep_at(p.initial_speed)
+        self._k = vector(_constants(params))
+        self.tyre_rate = self.tyre_rate_at(params.initial_speed)
+        self.max_substep = self.substep_at(params.initial_speed)
         """Default RK4 substep (s) at the initial speed; :meth:`step` re-evaluates it at the
         speed of each step."""
 
@@ -695,20 +776,14 @@ class VehicleModel:
         It grows as 1/U down to u_low; below, the faded tyre forces make it fall as U/u_low^2
         to 0 at rest.
         """
-        lo = speed if lowest is None else lowest
-        u_low = self.params.u_low
-        if lo >= u_low:
-            return self._tyre_rate_speed / lo
-        if speed >= u_low:
-            return self._tyre_rate_speed / u_low
-        return self._tyre_rate_speed * max(speed, 0.0) / (u_low * u_low)
+        speed = float(speed)
+        return _tyre_rate(self._k, speed, speed if lowest is None else float(lowest))
 
     def substep_at(self, speed: float, lowest: float | None = None) -> float:
         """s. Longest RK4 substep for speeds from ``lowest`` to ``speed``: |lambda h| <= 1 for
         the fastest tyre mode, at most DEFAULT_MAX_SUBSTEP."""
-        rate = self.tyre_rate_at(speed, lowest)
-        return DEFAULT_MAX_SUBSTEP if rate * DEFAULT_MAX_SUBSTEP <= _STIFF_LAMBDA_H else (
-            _STIFF_LAMBDA_H / rate)
+        speed = float(speed)
+        return _substep(self._k, speed, speed if lowest is None else float(lowest))
 
     def initial_state(self) -> NDArray[np.float64]:
         """Static equilibrium, straight ahead at the origin at the initial speed."""
@@ -720,10 +795,10 @@ class VehicleModel:
         """dx/dt in the order of STATE_NAMES for state x and input u (order of INPUT_NAMES)."""
         v, r, pr, phi, w, z, psi, _, _, us, q, th, aa = _as_floats(x, len(STATE_NAMES), "state")
         delta, fey, fez, mx, ax_cmd, mroll = _inputs(u, "input")
-        vd, rd, pd, wd, ud, qd = self._accel(
-            v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta), math.cos(delta), fey, fez, mx,
-            mroll,
-        )
+        vd, rd, pd, wd, ud, qd = _accel(
+            self._k, v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta), math.cos(delta), fey,
+            fez, mx, mroll,
+        )[:6]
         cp = math.cos(psi)
         sp = math.sin(psi)
         return np.array([vd, rd, pd, pr, wd, w, r, us * cp - v * sp, us * sp + v * cp, ud, qd, q,
@@ -731,30 +806,9 @@ class VehicleModel:
 
     def outputs(self, x: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
         """Output vector in the order of OUTPUT_NAMES."""
-        p = self.params
-        v, r, pr, phi, w, z, psi, px, py, us, q, th, aa = _as_floats(
-            x, len(STATE_NAMES), "state")
-        delta, fey, fez, mx, _, mroll = _inputs(u, "input")
-        (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
-         x_fl, x_fr, x_rl, x_rr) = self._accel(
-            v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta), math.cos(delta), fey, fez, mx,
-            mroll, True,
-        )
-        svx, svy, svz = seat_velocity(us, v, w, pr, r, p.seat_x, p.seat_y, p.seat_z, q)
-        sax, say, saz = seat_acceleration(
-            us, v, w, pr, r, vd, wd, pd, rd, p.seat_x, p.seat_y, p.seat_z, ud, q, qd
-        )
-        hp = p.roll_arm
-        ue = max(us, p.u_low)
-        alpha_f = delta - math.atan2(v + p.a * r + hp * pr, ue)
-        alpha_r = -math.atan2(v - p.b * r + hp * pr, ue)
-        # Loads of lifted wheels are reported as 0, as the tyre sees them.
-        return np.array([
-            svy, svz, say, saz, phi, pr, pd, r, vd + us * r, v, rd, z, w, wd, psi, px, py, svx,
-            sax, max(n_fl, 0.0), max(n_fr, 0.0), max(n_rl, 0.0), max(n_rr, 0.0),
-            f_fl, f_fr, f_rl, f_rr, alpha_f, alpha_r, us, ud - v * r, th, q, qd,
-            x_fl, x_fr, x_rl, x_rr, aa,
-        ])
+        out = buffer(len(OUTPUT_NAMES))
+        _outputs(self._k, _as_floats(x, len(STATE_NAMES), "state"), _inputs(u, "input"), out)
+        return out if _JIT else np.array(out)
 
     def step(
         self,
@@ -773,43 +827,38 @@ class VehicleModel:
         xs = _as_floats(x, len(STATE_NAMES), "state")
         ua = _inputs(u0, "u0")
         ub = _inputs(u1, "u1")
-        if not math.isfinite(sum(ua) + sum(ub)):
-            raise ValueError(f"non-finite vehicle input: u0={ua}, u1={ub}")
         if not h > 0.0:
             if h == 0.0:
-                return np.array(xs)
+                return np.array(xs, dtype=float)
             raise ValueError(f"communication step h = {h!r} must be >= 0")
         if max_substep is None:
-            # Over the step the speed moves by about ax_act h (the actuator lag keeps it from
-            # more); bound the substep for the fastest tyre mode over that range (doubled).
-            speed = xs[_SPEED]
-            swing = 2.0 * abs(xs[_AX_ACT]) * h
-            hmax = self.substep_at(speed + swing, speed - swing)
+            n = 0  # the kernel finds the substeps from the speed (_substeps)
+        elif max_substep > 0.0:
+            n = max(1, math.ceil(h / max_substep - 1e-9))
         else:
-            hmax = max_substep
-        if not hmax > 0.0:
             raise ValueError(f"max_substep = {max_substep!r} must be > 0")
-        n = math.ceil(h / hmax - 1e-9)
+        out = buffer(len(STATE_NAMES))
         try:
-            out = self._advance(xs, ua, ub, h, n if n > 1 else 1)
-            finite = math.isfinite(sum(out))
+            finite = math.isfinite(_advance(self._k, xs, ua, ub, h, n, out))
         except (ValueError, OverflowError, ZeroDivisionError):
             # math.sin/cos raise ValueError on an infinite yaw angle.
             finite = False
         if not finite:
+            # Checked only now: a non-finite input always gives a non-finite state.
+            ua, ub = [float(v) for v in ua], [float(v) for v in ub]
+            if not math.isfinite(sum(ua) + sum(ub)):
+                raise ValueError(f"non-finite vehicle input: u0={ua}, u1={ub}")
+            n = n or _substeps(self._k, xs, h)
             raise FloatingPointError(
                 f"vehicle state became non-finite over a step of {h} s ({n} substeps) from "
-                f"x={xs}, u0={ua}, u1={ub}. Likely causes: max_substep too long for the tyre "
-                f"modes at speed {xs[_SPEED]:.4g} m/s "
-                f"(try <= {self.substep_at(xs[_SPEED]):.4g} s), "
+                f"x={list(xs)}, u0={ua}, u1={ub}. Likely causes: max_substep too long for the "
+                f"tyre modes at speed {xs[_SPEED]:.4g} m/s "
+                f"(try <= {self.substep_at(float(xs[_SPEED])):.4g} s), "
                 "a slip angle beyond 90 deg (yaw rate or steer far out of range), or inputs "
                 "(ext_force_*, ext_moment_x, roll_moment_cmd) large enough to overturn the body."
             )
-        return np.array(out)
+        return out if _JIT else np.array(out)
 
-
-_SPEED = STATE_NAMES.index("speed")
-_AX_ACT = STATE_NAMES.index("ax_act")
 
 
 # Identity-keyed cache: hashing a 28-field dataclass on every step() would cost ~2 us.

@@ -37,9 +37,12 @@ convention). This module implements the rigid-body formula.
 
 from __future__ import annotations
 
+from fmi_slave.jit import jit
+
 __all__ = ["seat_velocity", "seat_acceleration"]
 
 
+@jit
 def seat_velocity(
     speed: float,
     lat_vel: float,
@@ -59,6 +62,7 @@ def seat_velocity(
     )
 
 
+@jit
 def seat_acceleration(
     speed: float,
     lat_vel: float,
