@@ -26,6 +26,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
+
 F = TypeVar("F", bound=Callable[..., Any])
 
 try:  # numba is optional (the "fast" extra)
@@ -38,6 +40,7 @@ except ImportError:  # pragma: no cover - exercised in the test that hides numba
 #: True when :func:`jit` compiles (numba importable and not disabled by NUMBA_DISABLE_JIT).
 ENABLED: bool = numba is not None and not numba.config.DISABLE_JIT
 
+_F64 = np.dtype(np.float64)
 _TAGGED = re.compile(r"_[0-9a-f]{10}$")
 
 
@@ -104,18 +107,62 @@ def vector(values: Any) -> Any:
     """A kernel's vector argument: a float64 array for numba, a list of floats for Python
     (scalar arithmetic on list items is several times faster than on numpy scalars)."""
     if ENABLED:
-        import numpy as np
-
+        if type(values) is np.ndarray and values.dtype is _F64 and values.flags.c_contiguous:
+            return values
         return np.ascontiguousarray(values, dtype=np.float64)
     if hasattr(values, "tolist"):
         return values.tolist()
     return [float(v) for v in values]
 
 
+def matrix(m: Any) -> Any:
+    """A kernel's matrix for :data:`matvec`: Fortran order for the compiled loops, as given
+    for numpy (whose product, and so its rounding, then stays what it was)."""
+    return np.asfortranarray(m) if ENABLED else m
+
+
 def buffer(size: int) -> Any:
     """A kernel's output vector of ``size`` entries (contents undefined until written)."""
     if ENABLED:
-        import numpy as np
-
         return np.empty(size)
     return [0.0] * size
+
+
+def _matvec_list(m: Any, v: Any) -> Any:
+    # numpy's product, as plain floats: the kernels index the result element by element.
+    return (m @ v).tolist()
+
+
+def _matvec_add_list(m: Any, v: Any, base: Any) -> Any:
+    return np.add(base, m @ v).tolist()
+
+
+#: ``m @ v`` and ``base + m @ v`` for a kernel: numpy's product as a list of floats, or, under
+#: numba, plain loops (for the 6 to 42 columns here they are several times faster than a call
+#: into BLAS). The one primitive with two implementations; the physics around it is one
+#: source. The sums' order may differ from BLAS's by rounding (~1e-16 relative).
+matvec: Callable[[Any, Any], Any] = _matvec_list
+matvec_add: Callable[[Any, Any, Any], Any] = _matvec_add_list
+if ENABLED:
+
+    @jit
+    def _matvec_loops(m: Any, v: Any) -> Any:
+        # Column by column: each row's sum keeps its order (no fastmath), while the rows,
+        # independent, vectorise; give ``m`` in Fortran order for unit strides.
+        rows, cols = m.shape
+        out = np.zeros(rows)
+        for j in range(cols):
+            vj = v[j]
+            for i in range(rows):
+                out[i] += m[i, j] * vj
+        return out
+
+    @jit
+    def _matvec_add_loops(m: Any, v: Any, base: Any) -> Any:
+        out = _matvec_loops(m, v)
+        for i in range(out.shape[0]):
+            out[i] = base[i] + out[i]
+        return out
+
+    matvec = _matvec_loops
+    matvec_add = _matvec_add_loops

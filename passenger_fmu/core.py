@@ -125,6 +125,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
+from fmi_slave.jit import ENABLED as JIT
+from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, vector
+
 from .params import MODULES, PassengerParams
 from .seat_motion import (
     SEAT_PORT,
@@ -331,6 +334,55 @@ def assemble(p: PassengerParams) -> Matrices:
 N_LIN = 13
 
 
+@jit
+def _forcing(g: float, u: Any) -> tuple[float, float, float]:
+    """w = (f_y, f_z - g, roll_acc) of input ``u``; g (cos theta cos phi - 1) without
+    cancellation at small angles."""
+    return (u[U_AY] + lateral_gravity(u, g), u[U_AZ] + vertical_gravity_change(u, g),
+            u[U_ROLL_ACC])
+
+
+@jit
+def _step(phi: Any, gam: Any, g: float, x: Any, u0: Any, u1: Any, w01: Any) -> Any:
+    """Phi x + [G0 G1] (w(u0), w(u1)); ``w01`` is a scratch vector of 6."""
+    w01[0], w01[1], w01[2] = _forcing(g, u0)
+    w01[3], w01[4], w01[5] = _forcing(g, u1)
+    return matvec_add(gam, w01, matvec(phi, x))
+
+
+@jit
+def _outputs(cd: Any, l0: Any, g: float, head_height: float, x: Any, u: Any, xw: Any,
+             out: Any) -> None:
+    """Outputs (order of OUTPUT_NAMES) into ``out``; ``xw`` is a scratch vector for (x, w)."""
+    xw[0:N_STATE] = x
+    xw[N_STATE], xw[N_STATE + 1], xw[N_STATE + 2] = _forcing(g, u)
+    lin = matvec_add(cd, xw, l0)
+    th = lin[L_THH]
+    fby, fbz = lin[L_FBY], lin[L_FBZ]
+    # Fore-aft: rigid transfer from the seat to the head's current position.
+    y_head, z_head = lin[L_YH], head_height + lin[L_ZH]
+    fbx = seat_specific_force(u, g)[0] + fore_aft_transfer(u, z_head, y_head)
+    head = head_axes((fbx, fby, fbz), (u[U_ROLL_RATE], u[U_PITCH_RATE], u[U_YAW_RATE]), th,
+                     lin[L_THH_DOT], 0.0, 0.0)
+    for i in range(6):
+        out[i] = head[i]
+    out[6] = u[U_ROLL] + th
+    out[7] = u[U_PITCH]
+    out[8] = th
+    out[9] = lin[L_YH]
+    out[10] = lin[L_SFY]
+    out[11] = lin[L_SFZ]
+    out[12] = lin[L_SMX]
+    out[13] = lin[L_ZH]
+    out[14] = lin[L_YB3]
+    out[15] = lin[L_TH_B3]
+    out[16] = lin[L_TH_B2]
+    out[17] = lin[L_TH_B1]
+    out[18] = fby
+    out[19] = fbz
+
+
+
 class PassengerModel:
     """The passenger core for one validated parameter set (matrices built once).
 
@@ -391,7 +443,9 @@ class PassengerModel:
             Cl[L_SMX, :n] -= mats.preloads[name] * by[name]
         l0[L_SFZ] = -(mats.preloads["seat"] + mats.preloads["back"])
         self.Cl, self.Dl, self.l0 = Cl, Dl, l0
-        self._CD = np.hstack((Cl, Dl))
+        self._CD = matrix(np.hstack((Cl, Dl)))
+        self._l0 = vector(l0)
+        self._xw, self._w01 = buffer(N_STATE + N_FORCING), buffer(2 * N_FORCING)
         self._disc: dict[float, tuple[Array, Array]] = {}
         self._last_h = math.nan
         self._last_disc: tuple[Array, Array] | None = None
@@ -399,12 +453,7 @@ class PassengerModel:
     # -- input map ----------------------------------------------------------------------
     def forcing(self, u: ArrayLike) -> Array:
         """w = (f_y, f_z - g, roll_acc) from an input vector (order of INPUT_NAMES)."""
-        u = np.asarray(u, dtype=float)
-        g = self.gravity
-        # g (cos theta cos phi - 1) without cancellation at small angles.
-        return np.array([float(u[U_AY]) + lateral_gravity(u, g),
-                         float(u[U_AZ]) + vertical_gravity_change(u, g),
-                         float(u[U_ROLL_ACC])])
+        return np.array(_forcing(self.gravity, np.asarray(u, dtype=float)))
 
     # -- the contract -------------------------------------------------------------------
     def initial_state(self) -> Array:
@@ -422,33 +471,10 @@ class PassengerModel:
 
     def outputs(self, x: ArrayLike, u: ArrayLike) -> Array:
         """Output vector in the order of OUTPUT_NAMES."""
-        u = np.asarray(u, dtype=float)
-        lin = self.linear_outputs(x, u)
-        th = float(lin[L_THH])
-        fby, fbz = float(lin[L_FBY]), float(lin[L_FBZ])
-        # Fore-aft: rigid transfer from the seat to the head's current position.
-        y_head, z_head = float(lin[L_YH]), self.head_height + float(lin[L_ZH])
-        fbx = (seat_specific_force(u, self.gravity)[0]
-               + fore_aft_transfer(u, z_head, y_head))
-        w_b = (float(u[U_ROLL_RATE]), float(u[U_PITCH_RATE]), float(u[U_YAW_RATE]))
-        head = head_axes((fbx, fby, fbz), w_b, th, float(lin[L_THH_DOT]))
-        return np.array([
-            *head,
-            float(u[U_ROLL]) + th,
-            float(u[U_PITCH]),
-            th,
-            lin[L_YH],
-            lin[L_SFY],
-            lin[L_SFZ],
-            lin[L_SMX],
-            lin[L_ZH],
-            lin[L_YB3],
-            lin[L_TH_B3],
-            lin[L_TH_B2],
-            lin[L_TH_B1],
-            fby,
-            fbz,
-        ])
+        out = buffer(len(OUTPUT_NAMES))
+        _outputs(self._CD, self._l0, self.gravity, self.head_height, vector(x),
+                 np.asarray(u, dtype=float), self._xw, out)
+        return out if JIT else np.array(out)
 
     def discrete(self, h: float) -> tuple[Array, Array]:
         """(Phi, [G0 G1]) of the exact first-order-hold discretisation for step ``h``."""
@@ -458,7 +484,7 @@ class PassengerModel:
         if d is None:
             if not (h > 0.0 and math.isfinite(h)):
                 raise ValueError(f"passenger step size h={h!r} s must be finite and > 0")
-            d = foh_discretize(self.A, self.B, h)
+            d = tuple(matrix(m) for m in foh_discretize(self.A, self.B, h))
             if len(self._disc) >= 64:  # a master with adaptive steps must not grow this forever
                 self._disc.clear()
             self._disc[h] = d
@@ -468,8 +494,9 @@ class PassengerModel:
     def step(self, x: ArrayLike, u0: ArrayLike, u1: ArrayLike, h: float) -> Array:
         """State after a step ``h`` with w interpolated linearly from w(u0) to w(u1)."""
         phi, gam = self.discrete(float(h))
-        w01 = np.concatenate((self.forcing(u0), self.forcing(u1)))
-        return phi @ np.asarray(x, dtype=float) + gam @ w01
+        x1 = _step(phi, gam, self.gravity, vector(x), np.asarray(u0, dtype=float),
+                   np.asarray(u1, dtype=float), self._w01)
+        return x1 if JIT else np.array(x1)
 
 
 def foh_discretize(a: Array, b: Array, h: float) -> tuple[Array, Array]:

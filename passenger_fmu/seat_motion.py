@@ -34,6 +34,8 @@ import math
 
 from numpy.typing import ArrayLike
 
+from fmi_slave.jit import jit
+
 SEAT_PORT: tuple[str, ...] = (
     "seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc", "yaw_rate",
     "seat_ax", "pitch", "pitch_rate", "pitch_acc",
@@ -47,6 +49,7 @@ acceleration (m/s^2), body pitch angle/rate/acceleration (rad, rad/s, rad/s^2)."
  U_AX, U_PITCH, U_PITCH_RATE, U_PITCH_ACC) = range(len(SEAT_PORT))
 
 
+@jit
 def seat_specific_force(u: ArrayLike, g: float) -> tuple[float, float, float]:
     """Specific force at the seat point, body axes (m/s^2): (seat_ax - g sin theta,
     seat_ay + g cos theta sin phi, seat_az + g cos theta cos phi)."""
@@ -56,11 +59,13 @@ def seat_specific_force(u: ArrayLike, g: float) -> tuple[float, float, float]:
             float(u[U_AZ]) + gc * math.cos(phi))
 
 
+@jit
 def lateral_gravity(u: ArrayLike, g: float) -> float:
     """g cos theta sin phi, the lateral component of gravity's reaction in body axes."""
     return g * math.cos(float(u[U_PITCH])) * math.sin(float(u[U_ROLL]))
 
 
+@jit
 def vertical_gravity_change(u: ArrayLike, g: float) -> float:
     """g (cos theta cos phi - 1), without cancellation at small angles: -2 g sin^2(phi/2)
     - 2 g sin^2(theta/2) cos phi (m/s^2)."""
@@ -69,6 +74,7 @@ def vertical_gravity_change(u: ArrayLike, g: float) -> float:
     return -2.0 * g * hr * hr - 2.0 * g * hp * hp * math.cos(phi)
 
 
+@jit
 def fore_aft_transfer(u: ArrayLike, z: float, y: float = 0.0) -> float:
     """Longitudinal acceleration (m/s^2) of a body-fixed point at height ``z`` and lateral
     offset ``y`` (m) from the seat point, relative to the seat's: pitch_acc z + roll_rate
@@ -77,6 +83,7 @@ def fore_aft_transfer(u: ArrayLike, z: float, y: float = 0.0) -> float:
             + float(u[U_ROLL_RATE]) * (float(u[U_PITCH_RATE]) * y + float(u[U_YAW_RATE]) * z))
 
 
+@jit
 def head_axes(f_b: tuple[float, float, float], w_b: tuple[float, float, float],
               theta: float, theta_dot: float, beta: float = 0.0,
               beta_dot: float = 0.0) -> tuple[float, float, float, float, float, float]:

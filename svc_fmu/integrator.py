@@ -19,9 +19,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from scipy.linalg import expm
+
+from fmi_slave.jit import ENABLED as JIT
+from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, vector
 
 from . import equations as eq
 from .params import SVCParams
@@ -65,15 +69,15 @@ def linear_matrices(p: SVCParams) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
-def rotate_gravity(
-    g: Sequence[float], omega_mid: Sequence[float], h: float, g0: float
-) -> list[float]:
-    """Solve g' = -omega x g over ``h`` for constant ``omega_mid``: a rotation by -omega h."""
-    r0, r1, r2 = -omega_mid[0] * h, -omega_mid[1] * h, -omega_mid[2] * h
-    g_0, g_1, g_2 = g
+@jit
+def _rotate(g_0: float, g_1: float, g_2: float, w_0: float, w_1: float, w_2: float, h: float,
+            g0: float) -> tuple[float, float, float]:
+    """g' = -omega x g over ``h`` for constant omega = (w_0, w_1, w_2): a rotation by
+    -omega h (Rodrigues), renormalised to |g| = g0."""
+    r0, r1, r2 = -w_0 * h, -w_1 * h, -w_2 * h
     angle = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     if angle == 0.0:
-        return [g_0, g_1, g_2]
+        return g_0, g_1, g_2
     k0, k1, k2 = r0 / angle, r1 / angle, r2 / angle
     c, s = math.cos(angle), math.sin(angle)
     kg = (k0 * g_0 + k1 * g_1 + k2 * g_2) * (1.0 - c)
@@ -81,7 +85,85 @@ def rotate_gravity(
     o1 = g_1 * c + (k2 * g_0 - k0 * g_2) * s + k1 * kg
     o2 = g_2 * c + (k0 * g_1 - k1 * g_0) * s + k2 * kg
     scale = g0 / math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
-    return [o0 * scale, o1 * scale, o2 * scale]
+    return o0 * scale, o1 * scale, o2 * scale
+
+
+def rotate_gravity(
+    g: Sequence[float], omega_mid: Sequence[float], h: float, g0: float
+) -> list[float]:
+    """Solve g' = -omega x g over ``h`` for constant ``omega_mid``: a rotation by -omega h."""
+    return list(_rotate(float(g[0]), float(g[1]), float(g[2]), float(omega_mid[0]),
+                        float(omega_mid[1]), float(omega_mid[2]), float(h), float(g0)))
+
+
+# Constants of the kernels, in this order: the canal filter's c1, c2, the internal canal
+# model's weights of x_hscc, omega and omega_s, g0, and the Hill function's b and n.
+(_C1, _C2, _KX, _KW, _KC, _G0, _HILL_B, _HILL_N) = range(8)
+
+
+@jit
+def _transport(c, z, w_0: float, w_1: float, w_2: float) -> tuple[float, ...]:
+    """eq.transport: (v_s x omega_s, v_hat x omega_hat_s) = (-omega_s x v_s, ...)."""
+    c1, c2, kx, kw, kc = c[_C1], c[_C2], c[_KX], c[_KW], c[_KC]
+    ws0 = c1 * z[3] + c2 * z[0] + w_0
+    ws1 = c1 * z[4] + c2 * z[1] + w_1
+    ws2 = c1 * z[5] + c2 * z[2] + w_2
+    wh0 = kx * z[12] + kw * w_0 + kc * ws0
+    wh1 = kx * z[13] + kw * w_1 + kc * ws1
+    wh2 = kx * z[14] + kw * w_2 + kc * ws2
+    v0, v1, v2, e0, e1, e2 = z[6], z[7], z[8], z[9], z[10], z[11]
+    return (v1 * ws2 - v2 * ws1, v2 * ws0 - v0 * ws2, v0 * ws1 - v1 * ws0,
+            e1 * wh2 - e2 * wh1, e2 * wh0 - e0 * wh2, e0 * wh1 - e1 * wh0)
+
+
+@jit
+def _hill(c, z) -> float:
+    """eq.hill of the conflict |v_s - v_hat| of state ``z``."""
+    d0, d1, d2 = z[6] - z[9], z[7] - z[10], z[8] - z[11]
+    r = (math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / c[_HILL_B]) ** c[_HILL_N]
+    return r / (1.0 + r)
+
+
+@jit
+def _substep(c, predictor, p2n, msi, x, u0, u1, h: float, vec, dn, out) -> None:
+    """One ETD2RK step of ``h`` from ``x`` into ``out``; ``vec`` (42) and ``dn`` (6) are
+    scratch vectors, ``msi`` the MSI filter's (Phi, G0, G1) coefficients, flattened."""
+    w0_0, w0_1, w0_2 = u0[3], u0[4], u0[5]
+    ge_0, ge_1, ge_2 = _rotate(x[18], x[19], x[20], 0.5 * (w0_0 + u1[3]),
+                               0.5 * (w0_1 + u1[4]), 0.5 * (w0_2 + u1[5]), h, c[_G0])
+    n0 = _transport(c, x, w0_0, w0_1, w0_2)
+    # The predictor acts on (z0, u0, g_start, u1, g_end, n0).
+    vec[0:18] = x[0:18]
+    vec[18:24] = u0
+    vec[24:27] = x[18:21]
+    vec[27:33] = u1
+    vec[33], vec[34], vec[35] = ge_0, ge_1, ge_2
+    for i in range(6):
+        vec[36 + i] = n0[i]
+    a = matvec(predictor, vec)
+    na = _transport(c, a, u1[3], u1[4], u1[5])
+    for i in range(6):
+        dn[i] = na[i] - n0[i]
+    out[0:18] = matvec_add(p2n, dn, a)
+    out[18], out[19], out[20] = ge_0, ge_1, ge_2
+    h0 = _hill(c, x)
+    h1 = _hill(c, out)
+    m00, m01, m10, m11, a0, a1, b0, b1 = msi
+    d, m = x[21], x[22]
+    out[21] = m00 * d + m01 * m + a0 * h0 + a1 * h1
+    out[22] = m10 * d + m11 * m + b0 * h0 + b1 * h1
+
+
+@jit
+def _outputs(c, x, out) -> None:
+    """Outputs (order of eq.OUTPUT_NAMES) of state ``x`` into ``out``."""
+    d0, d1, d2 = x[6] - x[9], x[7] - x[10], x[8] - x[11]
+    conflict = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    r = (conflict / c[_HILL_B]) ** c[_HILL_N]
+    out[0], out[1], out[2] = x[22], conflict, r / (1.0 + r)
+    for i in range(6):
+        out[3 + i] = x[6 + i]
+    out[9], out[10], out[11] = x[18], x[19], x[20]
 
 
 class SVCStepper:
@@ -96,11 +178,11 @@ class SVCStepper:
         am = np.array(((-2.0 / p.tau_I, -1.0 / p.tau_I**2), (1.0, 0.0)))
         self._am = am
         self._bm = np.array(((p.P / p.tau_I**2,), (0.0,)))
-        self._cache: dict[float, tuple[np.ndarray, ...]] = {}
-        self._c1 = 1.0 / p.tau_d + 1.0 / p.tau_a
-        self._c2 = 1.0 / (p.tau_d * p.tau_a)
-        self._k_hat = (1.0 / (1.0 + p.K_omegac), p.K_omega / (1.0 + p.K_omegac),
-                       p.K_omegac / (1.0 + p.K_omegac))
+        self._cache: dict[float, tuple[Any, ...]] = {}
+        self._c = vector((1.0 / p.tau_d + 1.0 / p.tau_a, 1.0 / (p.tau_d * p.tau_a),
+                          1.0 / (1.0 + p.K_omegac), p.K_omega / (1.0 + p.K_omegac),
+                          p.K_omegac / (1.0 + p.K_omegac), p.g0, p.b, p.n))
+        self._vec, self._dn = buffer(42), buffer(6)
 
     def initial_state(self) -> np.ndarray:
         """The rest equilibrium (see :func:`svc_fmu.equations.initial_state`)."""
@@ -108,18 +190,19 @@ class SVCStepper:
 
     def outputs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Outputs in the order of :data:`svc_fmu.equations.OUTPUT_NAMES`."""
-        xs = x.tolist()
-        c = self._conflict(xs)
-        return np.array([xs[22], c, eq.hill(c, self.p), *xs[6:12], *xs[18:21]])
+        out = buffer(len(eq.OUTPUT_NAMES))
+        _outputs(self._c, vector(x), out)
+        return out if JIT else np.array(out)
 
-    def _matrices(self, h: float) -> tuple[np.ndarray, ...]:
+    def _matrices(self, h: float) -> tuple[Any, ...]:
         mats = self._cache.get(h)
         if mats is None:
             phi, g0, g1, hphi1, hphi2 = foh_discretize(self._a, self._b, h)
-            predictor = np.hstack((phi, g0, g1, hphi1[:, 6:12]))
+            predictor = matrix(np.hstack((phi, g0, g1, hphi1[:, 6:12])))
             mphi, mg0, mg1, _, _ = foh_discretize(self._am, self._bm, h)
-            mats = (predictor, hphi2[:, 6:12], mphi.ravel().tolist(), mg0[:, 0].tolist(),
-                    mg1[:, 0].tolist())
+            mats = (predictor, matrix(hphi2[:, 6:12]),
+                    vector([*mphi.ravel().tolist(), mg0[0, 0], mg1[0, 0], mg0[1, 0],
+                            mg1[1, 0]]))
             if len(self._cache) > 64:
                 self._cache.clear()
             self._cache[h] = mats
@@ -127,60 +210,27 @@ class SVCStepper:
 
     def step(self, x: np.ndarray, u0: np.ndarray, u1: np.ndarray, h: float) -> np.ndarray:
         """Advance the 23 states over ``h`` with input linear from ``u0`` to ``u1``."""
-        xs, ua, ub = x.tolist(), u0.tolist(), u1.tolist()
+        xs, ua, ub = vector(x), vector(u0), vector(u1)
         n_sub = max(1, math.ceil(h / self.max_step - 1e-9))
+        out = buffer(23)
         if n_sub == 1:
-            return np.array(self._substep(xs, ua, ub, h))
+            self._substep(xs, ua, ub, h, out)
+            return out if JIT else np.array(out)
         hs = h / n_sub
         for k in range(n_sub):
             wa, wb = k / n_sub, (k + 1) / n_sub
-            xs = self._substep(xs, [p + (q - p) * wa for p, q in zip(ua, ub)],
-                               [p + (q - p) * wb for p, q in zip(ua, ub)], hs)
+            self._substep(xs, vector([p + (q - p) * wa for p, q in zip(ua, ub)]),
+                          vector([p + (q - p) * wb for p, q in zip(ua, ub)]), hs, out)
+            xs, out = out, buffer(23)
         return np.array(xs)
 
-    # The step works on Python lists and floats: on vectors of 3 to 23 elements numpy's
-    # per-call overhead would triple its cost. Tests check it against the equations module.
+    def _substep(self, xs: Any, u0: Any, u1: Any, h: float, out: Any) -> None:
+        predictor, p2n, msi = self._matrices(h)
+        _substep(self._c, predictor, p2n, msi, xs, u0, u1, h, self._vec, self._dn, out)
+
     def _transport(self, z: Sequence[float], w: Sequence[float]) -> list[float]:
         """eq.transport: (v_s x omega_s, v_hat x omega_hat_s) = (-omega_s x v_s, ...)."""
-        c1, c2 = self._c1, self._c2
-        kx, kw, kc = self._k_hat
-        ws0 = c1 * z[3] + c2 * z[0] + w[0]
-        ws1 = c1 * z[4] + c2 * z[1] + w[1]
-        ws2 = c1 * z[5] + c2 * z[2] + w[2]
-        wh0 = kx * z[12] + kw * w[0] + kc * ws0
-        wh1 = kx * z[13] + kw * w[1] + kc * ws1
-        wh2 = kx * z[14] + kw * w[2] + kc * ws2
-        v0, v1, v2, e0, e1, e2 = z[6:12]
-        return [
-            v1 * ws2 - v2 * ws1, v2 * ws0 - v0 * ws2, v0 * ws1 - v1 * ws0,
-            e1 * wh2 - e2 * wh1, e2 * wh0 - e0 * wh2, e0 * wh1 - e1 * wh0,
-        ]
-
-    @staticmethod
-    def _conflict(z: Sequence[float]) -> float:
-        d0, d1, d2 = z[6] - z[9], z[7] - z[10], z[8] - z[11]
-        return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-
-    def _substep(self, xs: list[float], u0: list[float], u1: list[float], h: float
-                 ) -> list[float]:
-        predictor, p2n, (m00, m01, m10, m11), (a0, b0), (a1, b1) = self._matrices(h)
-        p = self.p
-        z0, g_start = xs[:18], xs[18:21]
-        w0, w1 = u0[3:6], u1[3:6]
-        g_end = rotate_gravity(
-            g_start, [0.5 * (w0[0] + w1[0]), 0.5 * (w0[1] + w1[1]), 0.5 * (w0[2] + w1[2])],
-            h, p.g0,
-        )
-        n0 = self._transport(z0, w0)
-        a = (predictor @ np.array(z0 + u0 + g_start + u1 + g_end + n0)).tolist()
-        na = self._transport(a, w1)
-        corr = (p2n @ np.array([q - r for q, r in zip(na, n0)])).tolist()
-        z1 = [q + r for q, r in zip(a, corr)]
-        h0 = eq.hill(self._conflict(xs), p)
-        h1 = eq.hill(self._conflict(z1), p)
-        d, m = xs[21], xs[22]
-        return z1 + g_end + [m00 * d + m01 * m + a0 * h0 + a1 * h1,
-                             m10 * d + m11 * m + b0 * h0 + b1 * h1]
+        return list(_transport(self._c, vector(z), float(w[0]), float(w[1]), float(w[2])))
 
 
 @lru_cache(maxsize=16)

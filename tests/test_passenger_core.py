@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from fmi_slave import jit
 from passenger_fmu import (
     INPUT_NAMES,
     OUTPUT_NAMES,
@@ -314,8 +315,14 @@ def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port():
     ys = np.array(ys)
     names = [str(n) for n in golden["names_12dof"]]
     for i, name in enumerate(names):
-        if name != "head_fx":
-            assert np.array_equal(ys[:, OUT[name]], golden["Passenger12DOF"][:, i]), name
+        if name == "head_fx":
+            continue
+        ref = golden["Passenger12DOF"][:, i]
+        if jit.ENABLED:  # compiled products sum in another order than BLAS (docs/performance.md)
+            np.testing.assert_allclose(ys[:, OUT[name]], ref, rtol=0.0,
+                                       atol=1e-12 * (np.abs(ref).max() + 1e-300), err_msg=name)
+        else:
+            assert np.array_equal(ys[:, OUT[name]], ref), name
     assert np.abs(golden["Passenger12DOF"][:, names.index("head_fy")]).max() > 1.0
 
 
