@@ -75,6 +75,13 @@ class CoreSlave(Fmi2Slave):
         self._vr_names = [v.name for v in (*self.PARAMETERS, *self.INPUTS, *self.OUTPUTS)]
         self._input_names = [v.name for v in self.INPUTS]
         self._output_names = [v.name for v in self.OUTPUTS]
+        # The values the host reads and writes, by value reference: inputs and outputs are
+        # slices of it, so a step moves them with one slice copy each (the attributes set
+        # above give pythonfmu the start values at build time and are not updated after).
+        self._values = [float(v.start) for v in (*self.PARAMETERS, *self.INPUTS,
+                                                  *self.OUTPUTS)]
+        self._in0 = len(self.PARAMETERS)
+        self._out0 = self._in0 + len(self.INPUTS)
         # Both pythonfmu 0.7.0 workarounds (fmi_slave/host.py); never fatal to the instance.
         self._binary = None
         self._host_logger: HostLogger | None = None
@@ -89,13 +96,13 @@ class CoreSlave(Fmi2Slave):
     # pythonfmu's get_real/set_real check types and call a lambda per value; these two
     # look the attribute up directly, which matters at 100 000s of steps.
     def get_real(self, vrs: list[int]) -> list[float]:
-        d, names = self.__dict__, self._vr_names
-        return [d[names[vr]] for vr in vrs]
+        values = self._values
+        return [values[vr] for vr in vrs]
 
     def set_real(self, vrs: list[int], values: list[float]) -> None:
-        d, names = self.__dict__, self._vr_names
+        table = self._values
         for vr, value in zip(vrs, values):
-            d[names[vr]] = float(value)
+            table[vr] = float(value)
 
     # -- to be provided by subclasses -------------------------------------------------
     def make_params(self, values: dict[str, float]) -> Any:
@@ -125,11 +132,11 @@ class CoreSlave(Fmi2Slave):
         return False
 
     def _publish(self, y: np.ndarray) -> None:
-        self.__dict__.update(zip(self._output_names, y.tolist()))
+        self._values[self._out0:] = y.tolist()
 
     def exit_initialization_mode(self) -> None:
         name = type(self).__name__
-        values = {v.name: float(getattr(self, v.name)) for v in self.PARAMETERS}
+        values = dict(zip((v.name for v in self.PARAMETERS), self._values[:self._in0]))
         try:
             model = self.make_model(self.make_params(values))
         except ValueError as exc:
@@ -138,7 +145,7 @@ class CoreSlave(Fmi2Slave):
         except Exception as exc:  # noqa: BLE001 - nothing may raise into pythonfmu
             self._failed_step(f"{name}: initialisation failed: {type(exc).__name__}: {exc}")
             return
-        u = np.array([getattr(self, n) for n in self._input_names], dtype=float)
+        u = np.array(self._values[self._in0:self._out0], dtype=float)
         if not np.all(np.isfinite(u)):
             bad = [n for n, val in zip(self._input_names, u.tolist()) if not math.isfinite(val)]
             self._failed_step(f"{name}: start value of input {', '.join(bad)} is not finite; "
@@ -159,21 +166,19 @@ class CoreSlave(Fmi2Slave):
         name = type(self).__name__
         if not step_size > 0.0:
             return self._failed_step(f"{name}: step size {step_size!r} must be > 0 s")
-        d = self.__dict__
-        values = [d[n] for n in self._input_names]
+        values = self._values[self._in0:self._out0]
         u1 = np.array(values)
-        if not all(map(math.isfinite, values)):
-            bad = ", ".join(
-                f"{n}={val}" for n, val in zip(self._input_names, values)
-                if not math.isfinite(val)
-            )
+        # One sum for the common case; a sum that overflowed from finite inputs is fine.
+        bad = "" if math.isfinite(sum(values)) else ", ".join(
+            f"{n}={val}" for n, val in zip(self._input_names, values) if not math.isfinite(val))
+        if bad:
             return self._failed_step(
                 f"{name} at t={current_time:.6g} s: input {bad} is not finite; the upstream "
                 "model diverged or the input signal has gaps. Results up to t are valid."
             )
         try:
             x = self._model.step(self._x, self._u_prev, u1, step_size)
-            if not math.isfinite(x @ x):  # one reduction; overflow to inf is divergence too
+            if not math.isfinite(sum(x.tolist())):  # overflow to inf is divergence too
                 return self._failed_step(
                     f"{name}: the state became non-finite in the step from "
                     f"t={current_time:.6g} s (h={step_size:.6g} s); the input is too large "

@@ -13,13 +13,14 @@ The build renames every bundled package with a tag from the digest of all the FM
 folder by that package name instead of its path, under the user's cache folder
 (``$MSCOSIM_JIT_CACHE_DIR`` or e.g. ``~/.cache/mscosim/numba``). Kernels outside a tagged
 package (the host's own import) keep numba's path-keyed folder under the same root. numba's
-index also holds a content hash of the source file and the CPU it was compiled for, so a
+index also holds a hash of the source file's content and the CPU it was compiled for, so a
 stale or foreign entry is recompiled, never used. A cache that cannot be created, read or
 written is skipped (the kernel is compiled in memory); it never fails a model.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 from collections.abc import Callable
@@ -69,6 +70,11 @@ if ENABLED:
 
         def get_cache_path(self) -> str:
             return self._cache_path
+
+        def get_source_stamp(self) -> str:
+            # The content, not the modification time (older numba releases used it): FMPy's
+            # extraction gives the same file a new time on every run.
+            return hashlib.sha256(Path(self._py_file).read_bytes()).hexdigest()
 
     class _Impl(_caching.CompileResultCacheImpl):
         _locator_classes = [_DigestLocator]

@@ -272,6 +272,9 @@ def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
         with _preserved_import_state(stage), contextlib.redirect_stdout(io.StringIO()):
             pythonfmu.FmuBuilder.build_FMU(script, dest=raw, project_files=packages)
             slave_cls = getattr(importlib.import_module(script.stem), spec.identifier)
+            from .jit_warmup import warm_up
+
+            warm_up(slave_cls, str(stage), spec.step_size)  # the JIT cache its runs load
         _rewrite_archive(raw, target, slave_cls, spec)
     return target
 
