@@ -139,11 +139,11 @@ from .seat_motion import (
     U_ROLL_ACC,
     U_ROLL_RATE,
     U_YAW_RATE,
-    fore_aft_transfer,
-    head_axes,
-    lateral_gravity,
-    seat_specific_force,
-    vertical_gravity_change,
+    fore_aft_transfer_k,
+    head_axes_k,
+    lateral_gravity_k,
+    seat_specific_force_k,
+    vertical_gravity_change_k,
 )
 
 Array = NDArray[np.float64]
@@ -338,7 +338,7 @@ N_LIN = 13
 def _forcing(g: float, u: Any) -> tuple[float, float, float]:
     """w = (f_y, f_z - g, roll_acc) of input ``u``; g (cos theta cos phi - 1) without
     cancellation at small angles."""
-    return (u[U_AY] + lateral_gravity(u, g), u[U_AZ] + vertical_gravity_change(u, g),
+    return (u[U_AY] + lateral_gravity_k(u, g), u[U_AZ] + vertical_gravity_change_k(u, g),
             u[U_ROLL_ACC])
 
 
@@ -361,8 +361,8 @@ def _outputs(cd: Any, l0: Any, g: float, head_height: float, x: Any, u: Any, xw:
     fby, fbz = lin[L_FBY], lin[L_FBZ]
     # Fore-aft: rigid transfer from the seat to the head's current position.
     y_head, z_head = lin[L_YH], head_height + lin[L_ZH]
-    fbx = seat_specific_force(u, g)[0] + fore_aft_transfer(u, z_head, y_head)
-    head = head_axes((fbx, fby, fbz), (u[U_ROLL_RATE], u[U_PITCH_RATE], u[U_YAW_RATE]), th,
+    fbx = seat_specific_force_k(u, g)[0] + fore_aft_transfer_k(u, z_head, y_head)
+    head = head_axes_k((fbx, fby, fbz), (u[U_ROLL_RATE], u[U_PITCH_RATE], u[U_YAW_RATE]), th,
                      lin[L_THH_DOT], 0.0, 0.0)
     for i in range(6):
         out[i] = head[i]

@@ -49,7 +49,6 @@ acceleration (m/s^2), body pitch angle/rate/acceleration (rad, rad/s, rad/s^2)."
  U_AX, U_PITCH, U_PITCH_RATE, U_PITCH_ACC) = range(len(SEAT_PORT))
 
 
-@jit
 def seat_specific_force(u: ArrayLike, g: float) -> tuple[float, float, float]:
     """Specific force at the seat point, body axes (m/s^2): (seat_ax - g sin theta,
     seat_ay + g cos theta sin phi, seat_az + g cos theta cos phi)."""
@@ -59,13 +58,11 @@ def seat_specific_force(u: ArrayLike, g: float) -> tuple[float, float, float]:
             float(u[U_AZ]) + gc * math.cos(phi))
 
 
-@jit
 def lateral_gravity(u: ArrayLike, g: float) -> float:
     """g cos theta sin phi, the lateral component of gravity's reaction in body axes."""
     return g * math.cos(float(u[U_PITCH])) * math.sin(float(u[U_ROLL]))
 
 
-@jit
 def vertical_gravity_change(u: ArrayLike, g: float) -> float:
     """g (cos theta cos phi - 1), without cancellation at small angles: -2 g sin^2(phi/2)
     - 2 g sin^2(theta/2) cos phi (m/s^2)."""
@@ -74,7 +71,6 @@ def vertical_gravity_change(u: ArrayLike, g: float) -> float:
     return -2.0 * g * hr * hr - 2.0 * g * hp * hp * math.cos(phi)
 
 
-@jit
 def fore_aft_transfer(u: ArrayLike, z: float, y: float = 0.0) -> float:
     """Longitudinal acceleration (m/s^2) of a body-fixed point at height ``z`` and lateral
     offset ``y`` (m) from the seat point, relative to the seat's: pitch_acc z + roll_rate
@@ -83,7 +79,6 @@ def fore_aft_transfer(u: ArrayLike, z: float, y: float = 0.0) -> float:
             + float(u[U_ROLL_RATE]) * (float(u[U_PITCH_RATE]) * y + float(u[U_YAW_RATE]) * z))
 
 
-@jit
 def head_axes(f_b: tuple[float, float, float], w_b: tuple[float, float, float],
               theta: float, theta_dot: float, beta: float = 0.0,
               beta_dot: float = 0.0) -> tuple[float, float, float, float, float, float]:
@@ -99,3 +94,12 @@ def head_axes(f_b: tuple[float, float, float], w_b: tuple[float, float, float],
     c, s = math.cos(theta), math.sin(theta)
     return (fx, c * fy + s * fz, -s * fy + c * fz,
             wx + theta_dot, c * wy + s * wz, -s * wy + c * wz)
+
+
+# Compiled copies for the kernels (passenger_fmu.core); callers in Python keep the plain
+# functions, for which a call into compiled code would cost more than the arithmetic saves.
+seat_specific_force_k = jit(seat_specific_force)
+lateral_gravity_k = jit(lateral_gravity)
+vertical_gravity_change_k = jit(vertical_gravity_change)
+fore_aft_transfer_k = jit(fore_aft_transfer)
+head_axes_k = jit(head_axes)
