@@ -75,7 +75,7 @@ def main() -> None:
     print(f"  ratio to floor   {wall / floor:8.2f}     (target <= 2.0 with numba)")
     print(f"  mscosim run      {statistics.median(e2e):8.2f} s   (new process, with result "
           "writing and plots)")
-    print(f"  MSI at 2 h       {runs[0].get('msi_120min', runs[0]['msi_final']):8.3f} %")
+    print(f"  MSI at the end   {runs[0]['msi_final']:8.3f} %")
 
 
 if __name__ == "__main__":
