@@ -34,7 +34,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 try:  # numba is optional (the "fast" extra)
     import numba
     from numba.core import caching as _caching
-except ImportError:  # pragma: no cover - exercised in the test that hides numba
+except Exception:  # noqa: BLE001 - missing, or unloadable in this host (llvmlite): interpret
     numba = None  # type: ignore[assignment]
     _caching = None  # type: ignore[assignment]
 
