@@ -18,6 +18,8 @@ from orchestrator.fmu_build import _stage, _staged_names, spec_for
 ROOT = Path(__file__).resolve().parent.parent
 
 numba = pytest.importorskip("numba")
+#: The cache tests compile, even in a suite run with NUMBA_DISABLE_JIT=1.
+_COMPILED = {"NUMBA_DISABLE_JIT": "0"}
 
 
 def _run(args: list[str], env: dict[str, str] | None = None, cwd: Path = ROOT) -> str:
@@ -33,7 +35,7 @@ def probes(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict]:
     tmp = tmp_path_factory.mktemp("jit")
     cache = {"MSCOSIM_JIT_CACHE_DIR": str(tmp / "cache")}
     _run([str(ROOT / "tests" / "jit_probe.py"), str(tmp / "jit.npz")],
-         {**cache, "NUMBA_DISABLE_JIT": "0"})
+         {**cache, **_COMPILED})
     _run([str(ROOT / "tests" / "jit_probe.py"), str(tmp / "py.npz")],
          {"NUMBA_DISABLE_JIT": "1"})
     return dict(np.load(tmp / "jit.npz")), dict(np.load(tmp / "py.npz"))
@@ -89,7 +91,7 @@ def _stage_svc(folder: Path) -> str:
 def test_cache_is_found_from_a_new_extraction_folder(tmp_path):
     """As FMPy does, each run imports the bundled sources from a new folder: the first run
     compiles and stores, the second loads (numba's own cache would miss: it keys by path)."""
-    env = {"MSCOSIM_JIT_CACHE_DIR": str(tmp_path / "cache")}
+    env = {"MSCOSIM_JIT_CACHE_DIR": str(tmp_path / "cache"), **_COMPILED}
     script = tmp_path / "probe.py"
     script.write_text(_CACHE_PROBE)
     runs = []
@@ -113,11 +115,11 @@ def test_a_broken_cache_falls_back_to_compiling(tmp_path, damage):
         # A file where the cache folder should be: nothing can be created under it.
         (tmp_path / "cache").write_text("not a folder")
     else:
-        env = {"MSCOSIM_JIT_CACHE_DIR": str(tmp_path / "cache")}
+        env = {"MSCOSIM_JIT_CACHE_DIR": str(tmp_path / "cache"), **_COMPILED}
         _run([str(script), str(tmp_path / "stage"), package], env, cwd=tmp_path)
         for entry in (tmp_path / "cache" / package).iterdir():
             entry.write_bytes(b"\x80\x04garbage")
-    env = {"MSCOSIM_JIT_CACHE_DIR": str(tmp_path / "cache")}
+    env = {"MSCOSIM_JIT_CACHE_DIR": str(tmp_path / "cache"), **_COMPILED}
     result = json.loads(_run([str(script), str(tmp_path / "stage"), package], env,
                              cwd=tmp_path))
     assert result["hits"] == 0 and result["misses"] >= 1
