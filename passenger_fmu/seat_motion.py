@@ -34,6 +34,8 @@ import math
 
 from numpy.typing import ArrayLike
 
+from fmi_slave.jit import jit
+
 SEAT_PORT: tuple[str, ...] = (
     "seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc", "yaw_rate",
     "seat_ax", "pitch", "pitch_rate", "pitch_acc",
@@ -92,3 +94,12 @@ def head_axes(f_b: tuple[float, float, float], w_b: tuple[float, float, float],
     c, s = math.cos(theta), math.sin(theta)
     return (fx, c * fy + s * fz, -s * fy + c * fz,
             wx + theta_dot, c * wy + s * wz, -s * wy + c * wz)
+
+
+# Compiled copies for the kernels (passenger_fmu.core); callers in Python keep the plain
+# functions, for which a call into compiled code would cost more than the arithmetic saves.
+seat_specific_force_k = jit(seat_specific_force)
+lateral_gravity_k = jit(lateral_gravity)
+vertical_gravity_change_k = jit(vertical_gravity_change)
+fore_aft_transfer_k = jit(fore_aft_transfer)
+head_axes_k = jit(head_axes)

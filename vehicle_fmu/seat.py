@@ -57,6 +57,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from fmi_slave.jit import jit
+
 #: The seat port (vehicle -> passenger, orchestrator.cosim.connections.VEHICLE_TO_PASSENGER order).
 SEAT_PORT: tuple[str, ...] = ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate",
                               "roll_acc", "yaw_rate", "seat_ax", "pitch", "pitch_rate",
@@ -65,6 +67,7 @@ SEAT_PORT: tuple[str, ...] = ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll"
 __all__ = ["seat_velocity", "seat_acceleration", "tilted_seat_port", "SEAT_PORT"]
 
 
+@jit
 def seat_velocity(
     speed: float,
     lat_vel: float,
@@ -84,6 +87,7 @@ def seat_velocity(
     )
 
 
+@jit
 def seat_acceleration(
     speed: float,
     lat_vel: float,
