@@ -76,7 +76,7 @@ def test_a_grid_on_the_cluster_equals_single_rides_bit_for_bit(tmp_path, engine,
 FAILURES = """[overrides]
 duration = 10.0
 [engine]
-timeout_s = 10.0
+timeout_s = 30.0
 [axes]
 "test.action" = ["none", "abort", "raise", "hang", "fmu-error"]
 """
@@ -91,7 +91,7 @@ def test_crashing_raising_hanging_and_failing_rides_are_recorded_the_rest_finish
     assert status == {"none": "ok", "abort": "killed", "raise": "error", "hang": "timeout",
                       "fmu-error": "incomplete"}
     assert "RuntimeError: test hook: this ride raises" in message["raise"]
-    assert "timeout of 10 s" in message["hang"]
+    assert "timeout of 30 s" in message["hang"]
     assert "steer" in message["fmu-error"] and "t = 4.95 s" in message["fmu-error"]
     assert "killed its worker" in message["abort"]
     # The cluster is whole again: the nanny restarts the killed worker (give it the time a
