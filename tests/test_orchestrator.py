@@ -169,7 +169,14 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path, fmu_dir):
     proc = subprocess.Popen(
         [sys.executable, "-m", "orchestrator.cli", "run", CASE22, "--out", str(out),
          "--fmus", str(fmu_dir)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(6.0)
+    # The output folder is checked (created) before the FMUs load; then give the loading
+    # (numba's cached kernels included) time, so the signal reaches the ride itself, which
+    # lasts minutes.
+    deadline = time.monotonic() + 60.0
+    while not out.is_dir() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(10.0)
+    assert proc.poll() is None, "the ride ended before the test could interrupt it"
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 3, stderr
