@@ -18,6 +18,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
 STEPS, H = 10, 0.01
+#: The route of a driver FMU (its String parameter ``route``): a straight 100 m at 10 m/s.
+ROUTE = "s,x,y,heading,curvature,speed,accel\n0,0,0,0,0,10,0\n100,100,0,0,0,10,0\n"
 
 
 def rss_kb() -> int:
@@ -30,6 +32,8 @@ def main() -> None:
     bad = {k: float(v) for k, v in (a.split("=") for a in sys.argv[3:])}
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
+    route = [v.valueReference for v in md.modelVariables
+             if v.name == "route" and v.type == "String"]
     outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
     errors: list[str] = []
 
@@ -48,6 +52,8 @@ def main() -> None:
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName="cycle")
         # Debug logging off, as a batch host would: the errors must reach the logger anyway.
         fmu.instantiate(loggingOn=False, callbacks=callbacks)
+        if route:
+            fmu.setString(route, [ROUTE])
         if bad and i % 10 == 9:
             fmu.setReal([vr[k] for k in bad], list(bad.values()))
         fmu.setupExperiment(startTime=0.0)

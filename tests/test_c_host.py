@@ -181,9 +181,11 @@ RSS_GROWTH_BOUND_KB = 32_000
 def test_1000_cycles_in_one_fmpy_process(fmu_dir, identifier):
     proc = subprocess.run(
         [sys.executable, str(ROOT / "tests" / "fmu_cycles.py"), str(fmu_dir / f"{identifier}.fmu"),
-         "1000", REFUSED[identifier]], capture_output=True, text=True, timeout=600)
+         "1000", *([REFUSED[identifier]] if identifier in REFUSED else [])],
+        capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     figures = json.loads(proc.stdout.strip().splitlines()[-1])
     assert figures["cycles"] == 1000
-    assert figures["refused"] == 100 and figures["ok"] == 900
+    refused = 100 if identifier in REFUSED else 0
+    assert figures["refused"] == refused and figures["ok"] == 1000 - refused
     assert figures["rss_kb_end"] - figures["rss_kb_100"] < RSS_GROWTH_BOUND_KB, figures
