@@ -14,8 +14,8 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
+from series_compare import rms, rms_diff
 
 from orchestrator.cosim.master import JACOBI, _speed_controller, run_scenario
 from orchestrator.errors import UserError
@@ -35,17 +35,6 @@ CURVE = {"name": "curve", "step": 0.02, "duration": 20.0, "route": {
         {"type": "straight", "length": 200.0}]}}
 
 
-def rms_diff(a: pd.DataFrame, b: pd.DataFrame, column: str, t_min: float = 0.0) -> float:
-    """RMS of a - b over the times both have (t >= t_min)."""
-    m = a.round({"time": 9}).merge(b.round({"time": 9}), on="time", suffixes=("_a", "_b"))
-    m = m[m["time"] >= t_min - 1e-9]
-    assert len(m) > 50, "the two results share too few time points"
-    d = (m[f"{column}_a"] - m[f"{column}_b"]).to_numpy()
-    return float(np.sqrt(np.mean(d**2)))
-
-
-def _rms(y: pd.Series) -> float:
-    return float(np.sqrt(np.mean(y.to_numpy() ** 2)))
 
 
 @pytest.fixture(scope="module")
@@ -112,8 +101,8 @@ def test_route_ssp_runs_without_input_and_agrees(curve, curve_reference, fmu_dir
     # The car took the curve: a_y = U^2/R = 2.8 m/s^2.
     assert df["lat_acc"].max() == pytest.approx(16.667**2 / 100, rel=0.05)
     assert np.abs(df["tracking_error"]).max() < 0.3
-    assert rms_diff(df, ref, "lat_acc") < 0.01 * _rms(ref["lat_acc"])
-    assert rms_diff(df, ref, "head_roll") < 0.01 * _rms(ref["head_roll"])
+    assert rms_diff(df, ref, "lat_acc") < 0.01 * rms(ref["lat_acc"])
+    assert rms_diff(df, ref, "head_roll") < 0.01 * rms(ref["head_roll"])
     assert df["msi"].iloc[-1] == pytest.approx(ref["msi"].iloc[-1], rel=0.02)
 
 
@@ -126,7 +115,7 @@ def test_route_container_runs_without_input_and_agrees(curve, curve_reference, f
     assert not [v for v in md.modelVariables if v.causality == "input"]
     df = container.simulate(path, curve)
     ref = curve_reference
-    assert rms_diff(df, ref, "lat_acc") < 0.01 * _rms(ref["lat_acc"])
+    assert rms_diff(df, ref, "lat_acc") < 0.01 * rms(ref["lat_acc"])
     assert df["msi"].iloc[-1] == pytest.approx(ref["msi"].iloc[-1], rel=0.02)
 
 
@@ -144,8 +133,8 @@ def test_steering_ride_self_contained_is_the_orchestrators_jacobi(fmu_dir, tmp_p
     for out in (df, cf):
         # the source's lead of one step gives the vehicle the orchestrator's steer(t + h):
         # the same numbers after the start transient (FMPy's connectors start at 0)
-        assert rms_diff(out, ja, "lat_acc", t_min=5.0) < 1e-8 * _rms(ja["lat_acc"])
-        assert rms_diff(out, ja, "head_roll", t_min=5.0) < 1e-4 * _rms(ja["head_roll"])
+        assert rms_diff(out, ja, "lat_acc", t_min=5.0) < 1e-8 * rms(ja["lat_acc"])
+        assert rms_diff(out, ja, "head_roll", t_min=5.0) < 1e-4 * rms(ja["head_roll"])
         assert out["msi"].iloc[-1] == pytest.approx(ja["msi"].iloc[-1], rel=0.01)
 
 
@@ -197,7 +186,7 @@ def test_recorded_drive_exports_run_without_input_and_agree(mode, fmu_dir, tmp_p
                                                       build=False), s)
     for name, out in (("ssp", df), ("container", cf)):
         # FMPy's Jacobi masters: one step of lag per link against the orchestrator's order.
-        err = rms_diff(out, ref, "head_roll", t_min=5.0) / _rms(ref["head_roll"])
+        err = rms_diff(out, ref, "head_roll", t_min=5.0) / rms(ref["head_roll"])
         msi = out["msi"].iloc[-1] / ref["msi"].iloc[-1] - 1.0
         print(f"{mode} {name}: head roll rms diff {err:.2%}, final MSI {msi:+.2%}")
         assert err < 0.05

@@ -15,8 +15,8 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
+from series_compare import rms, rms_diff
 
 from orchestrator.cosim.master import JACOBI, run_scenario
 from orchestrator.exports import container, ssp
@@ -32,17 +32,6 @@ def _scenario(step: float = 0.01):
         duration=DURATION, step=step, output_interval=step)
 
 
-def rms_diff(a: pd.DataFrame, b: pd.DataFrame, column: str, t_min: float = 0.0) -> float:
-    """RMS of a - b over the times both have (t >= t_min)."""
-    m = a.round({"time": 9}).merge(b.round({"time": 9}), on="time", suffixes=("_a", "_b"))
-    m = m[m["time"] >= t_min - 1e-9]
-    assert len(m) > 50, "the two results share too few time points"
-    d = (m[f"{column}_a"] - m[f"{column}_b"]).to_numpy()
-    return float(np.sqrt(np.mean(d**2)))
-
-
-def _rms(y: pd.Series) -> float:
-    return float(np.sqrt(np.mean(y.to_numpy() ** 2)))
 
 
 @pytest.fixture(scope="module")
@@ -98,14 +87,14 @@ def test_ssp_converges_to_orchestrator(ssp_file, orchestrated):
         # past the start transient FMPy's SSP master and the orchestrator's Jacobi master
         # are the same computation
         for c in ("lat_acc", "head_roll"):
-            assert rms_diff(lead, ref[JACOBI], c, t_min=5.0) < 1e-5 * _rms(ref[JACOBI][c])
+            assert rms_diff(lead, ref[JACOBI], c, t_min=5.0) < 1e-5 * rms(ref[JACOBI][c])
     gs_err, ja_err = np.array(gs_err), np.array(ja_err)
     # first order: the error halves with the step
     assert np.all(np.diff(gs_err, axis=0) < 0)
     assert np.all(gs_err[1:] / gs_err[:-1] < 0.6)
-    assert gs_err[-1, 0] < 0.05 * _rms(orchestrated[0.01]["gauss-seidel"]["lat_acc"])
+    assert gs_err[-1, 0] < 0.05 * rms(orchestrated[0.01]["gauss-seidel"]["lat_acc"])
     # head roll (about 0.36 rad RMS): FMPy's master holds inputs, 6 % at h = 0.01 s
-    assert gs_err[-1, 1] < 0.065 * _rms(orchestrated[0.01]["gauss-seidel"]["head_roll"])
+    assert gs_err[-1, 1] < 0.065 * rms(orchestrated[0.01]["gauss-seidel"]["head_roll"])
     assert np.all(np.diff(ja_err, axis=0) < 0)
     assert np.all(ja_err < 0.15 * gs_err)
 
@@ -146,10 +135,10 @@ def test_container_matches_orchestrator_jacobi(container_fmus, orchestrated):
         for c in ("lat_acc", "head_roll"):
             # the container's master is Jacobi: the same numbers once the start transient
             # (steer(h) applied at initialisation) has decayed
-            assert rms_diff(lead, ref[JACOBI], c, t_min=5.0) < 1e-5 * _rms(ref[JACOBI][c])
+            assert rms_diff(lead, ref[JACOBI], c, t_min=5.0) < 1e-5 * rms(ref[JACOBI][c])
         assert rms_diff(lead, ref[JACOBI], "head_roll") < 1e-4
         # the MSI integrates the transient's trace: it stays, small
-        assert rms_diff(lead, ref[JACOBI], "msi") < 1e-3 * _rms(ref[JACOBI]["msi"])
+        assert rms_diff(lead, ref[JACOBI], "msi") < 1e-3 * rms(ref[JACOBI]["msi"])
         # as delivered (steer(t) set before doStep(t, h)): two steps behind Gauss-Seidel at
         # the head (one at the steering, one vehicle -> passenger), about 1.3 h rad RMS here
         assert rms_diff(raw, ref["gauss-seidel"], "head_roll") < 2 * h
