@@ -44,6 +44,10 @@ def main() -> None:
     args = ap.parse_args()
     from fmi_slave import jit
 
+    # The summary's import of scipy.signal (3 s here) would otherwise fall on whichever ride
+    # runs first; a process pays it once, and the end-to-end figure below includes it.
+    from orchestrator.analysis import iso2631  # noqa: F401
+
     fmu_dir = ensure_fmus()
     scenario = load(args.scenario).replace(duration=args.duration)
     steps = round(args.duration / scenario.step)

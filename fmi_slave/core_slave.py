@@ -10,6 +10,7 @@ or states with an error in the FMU log that names the variable and a discarded s
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -18,6 +19,8 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.enums import Fmi2Status
 
 from .host import HostLogger, fmu_binary, release_at_exit
+from .jit import ENABLED as JIT
+from .jit import buffer, vector
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,20 @@ class CoreModel(Protocol):
     def step(self, x: np.ndarray, u0: np.ndarray, u1: np.ndarray, h: float) -> np.ndarray: ...
 
     def outputs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray: ...
+
+
+class FusedModel(CoreModel, Protocol):
+    """A core that also steps, and gives its outputs, in one kernel call: the FMU's per-step
+    path (each call into compiled code, and each array converted, costs microseconds)."""
+
+    def kernel(self, h: float) -> tuple[Callable[[tuple, tuple, float], float], tuple]:
+        """``(kernel, ops)`` for step size ``h``: ``kernel(ops, io, h)`` with the kernel
+        vectors (fmi_slave.jit.vector) ``io = (x, u0, u1, xn, y)`` steps ``x`` over ``h``
+        with the input linear from ``u0`` to ``u1`` into ``xn``; if the new state and ``u1``
+        are finite it writes the outputs into ``y`` and moves ``xn`` into ``x`` and ``u1``
+        into ``u0``, else it changes nothing there. It returns a number that is finite if
+        and only if the new state and ``u1`` are (docs/performance.md)."""
+        ...
 
 
 class CoreSlave(Fmi2Slave):
@@ -68,6 +85,7 @@ class CoreSlave(Fmi2Slave):
                 variability=Fmi2Variability.continuous, description=var.description,
             ))
         self._model: CoreModel | None = None
+        self._fused: Callable[[float, float], bool] | None = None  # _fused_step's
         self._x = np.zeros(0)
         self._u_prev = np.zeros(len(self.INPUTS))
         self._failed = False
@@ -152,32 +170,83 @@ class CoreSlave(Fmi2Slave):
                               "set a finite value before initialisation.")
             return
         self._model, self._x, self._u_prev = model, model.initial_state(), u
+        if hasattr(model, "kernel"):
+            self._fused = self._fused_step(model)
         try:
             release_at_exit(self._binary)  # again if the model imported more libraries
         except Exception:  # noqa: BLE001, S110
             pass
-        self._publish(model.outputs(self._x, u))
+        self._publish(model.outputs(np.asarray(self._x, dtype=float), u))
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         # A refused step returns False (fmi2Discard in pythonfmu) rather than raising (which
         # pythonfmu reports as fmi2Fatal): the outputs of the last good step stay readable.
+        fused = self._fused
+        if fused is not None:
+            return fused(current_time, step_size)
         if self._failed or self._model is None:
             return False
-        name = type(self).__name__
         if not step_size > 0.0:
-            return self._failed_step(f"{name}: step size {step_size!r} must be > 0 s")
-        values = self._values[self._in0:self._out0]
-        u1 = np.array(values)
-        # One sum for the common case; a sum that overflowed from finite inputs is fine.
-        bad = "" if math.isfinite(sum(values)) else ", ".join(
-            f"{n}={val}" for n, val in zip(self._input_names, values) if not math.isfinite(val))
-        if bad:
             return self._failed_step(
-                f"{name} at t={current_time:.6g} s: input {bad} is not finite; the upstream "
-                "model diverged or the input signal has gaps. Results up to t are valid."
-            )
+                f"{type(self).__name__}: step size {step_size!r} must be > 0 s")
+        values = self._values[self._in0:self._out0]
+        # One sum for the common case; a sum that overflowed from finite inputs is fine.
+        if not math.isfinite(sum(values)):
+            return self._bad_inputs(current_time, values)
+        return self._step_and_publish(current_time, step_size, np.array(values))
+
+    def _fused_step(self, model: FusedModel) -> Callable[[float, float], bool]:
+        """``do_step`` of a :class:`FusedModel`: every array allocated here, once, and one
+        kernel call a step (it checks the inputs too). Anything unusual (a bad step size or
+        input, a failed step) goes back to the plain path, which reports it."""
+        values, in0, out0 = self._values, self._in0, self._out0
+        self._x, self._u_prev = x, u0 = vector(self._x), vector(self._u_prev)
+        y = buffer(len(self.OUTPUTS))
+        io = (x, u0, buffer(len(u0)), buffer(len(x)), y)
+        u1 = io[2]
+        outputs = y.tolist if JIT else y.copy
+        isfinite = math.isfinite
+        h_last, kernel, ops = math.nan, None, ()
+
+        def plain(current_time: float, step_size: float) -> bool:
+            self._fused = None
+            return self.do_step(current_time, step_size)
+
+        def fused(current_time: float, step_size: float) -> bool:
+            nonlocal h_last, kernel, ops
+            if not step_size > 0.0:
+                return plain(current_time, step_size)
+            u1[:] = values[in0:out0]
+            try:
+                if step_size != h_last:
+                    kernel, ops = model.kernel(step_size)
+                    h_last = step_size
+                check = kernel(ops, io, step_size)  # type: ignore[misc]
+            except Exception:  # noqa: BLE001 - e.g. math.sin(inf) without numba
+                check = math.nan
+            if not isfinite(check):
+                # x and u0 still hold the last good step: the plain step reports the fault.
+                return plain(current_time, step_size)
+            values[out0:] = outputs()
+            return True
+
+        return fused
+
+    def _bad_inputs(self, current_time: float, values: list[float]) -> bool:
+        bad = ", ".join(f"{n}={val}" for n, val in zip(self._input_names, values)
+                        if not math.isfinite(val))
+        return self._failed_step(
+            f"{type(self).__name__} at t={current_time:.6g} s: input {bad} is not finite; the "
+            "upstream model diverged or the input signal has gaps. Results up to t are valid."
+        )
+
+    def _step_and_publish(self, current_time: float, step_size: float, u1: np.ndarray) -> bool:
+        """The plain step through the core's ``step`` and ``outputs`` (cores without the
+        fused path, and the diagnosis of a fused step that failed)."""
+        name = type(self).__name__
+        x0 = np.asarray(self._x, dtype=float)
         try:
-            x = self._model.step(self._x, self._u_prev, u1, step_size)
+            x = self._model.step(x0, np.asarray(self._u_prev, dtype=float), u1, step_size)
             if not math.isfinite(sum(x.tolist())):  # overflow to inf is divergence too
                 return self._failed_step(
                     f"{name}: the state became non-finite in the step from "
@@ -191,6 +260,10 @@ class CoreSlave(Fmi2Slave):
             return self._failed_step(
                 f"{name} at t={current_time:.6g} s: internal error {type(exc).__name__}: {exc}"
             )
+        if hasattr(self._model, "kernel"):  # a fused step failed; the plain one did not
+            return self._failed_step(
+                f"{name} at t={current_time:.6g} s: the compiled step failed where the plain "
+                "one did not; please report this with the scenario.")
         self._x, self._u_prev = x, u1
         self._publish(y)
         return True

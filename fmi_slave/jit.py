@@ -134,6 +134,25 @@ def buffer(size: int) -> Any:
     return [0.0] * size
 
 
+@jit
+def total(v: Any) -> float:
+    """The sum of a kernel vector: not finite if an entry is not (or if the sum overflows)."""
+    s = 0.0
+    for i in range(len(v)):
+        s += v[i]
+    return s
+
+
+@jit
+def nonfinite(v: Any) -> float:
+    """0.0 if every entry of a kernel vector is finite, else NaN (added to a kernel's return
+    value, it marks a step from non-finite inputs as failed)."""
+    s = 0.0
+    for i in range(len(v)):
+        s += 0.0 * v[i]
+    return s
+
+
 def _matvec_list(m: Any, v: Any) -> Any:
     # numpy's product, as plain floats: the kernels index the result element by element.
     return (m @ v).tolist()

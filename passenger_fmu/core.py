@@ -126,7 +126,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
 from fmi_slave.jit import ENABLED as JIT
-from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, vector
+from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, nonfinite, total, vector
 
 from .params import MODULES, PassengerParams
 from .seat_motion import (
@@ -382,6 +382,23 @@ def _outputs(cd: Any, l0: Any, g: float, head_height: float, x: Any, u: Any, xw:
     out[19] = fbz
 
 
+@jit
+def _advance(ops: Any, io: Any, h: float) -> float:
+    """The FMU's step (PassengerModel.kernel): _step from x, then, if the new state is
+    finite, it into x, its outputs into y and u1 into u0. Returns a number that is not
+    finite if a new state or an input is not."""
+    phi, gam, cd, l0, g, head_height, w01, xw = ops
+    x, u0, u1, xn, y = io
+    x1 = _step(phi, gam, g, x, u0, u1, w01)
+    for i in range(N_STATE):
+        xn[i] = x1[i]
+    check = total(xn) + nonfinite(u1)
+    if math.isfinite(check):
+        _outputs(cd, l0, g, head_height, xn, u1, xw, y)
+        x[:] = xn
+        u0[:] = u1
+    return check
+
 
 class PassengerModel:
     """The passenger core for one validated parameter set (matrices built once).
@@ -497,6 +514,13 @@ class PassengerModel:
         x1 = _step(phi, gam, self.gravity, vector(x), np.asarray(u0, dtype=float),
                    np.asarray(u1, dtype=float), self._w01)
         return x1 if JIT else np.array(x1)
+
+
+    def kernel(self, h: float) -> tuple[Any, tuple[Any, ...]]:
+        """The FMU's fused step for step size ``h`` (fmi_slave.core_slave.FusedModel)."""
+        phi, gam = self.discrete(h)
+        return _advance, (phi, gam, self._CD, self._l0, self.gravity, self.head_height,
+                          self._w01, self._xw)
 
 
 def foh_discretize(a: Array, b: Array, h: float) -> tuple[Array, Array]:

@@ -25,7 +25,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from fmi_slave.jit import ENABLED as JIT
-from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, vector
+from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, nonfinite, total, vector
 
 from . import equations as eq
 from .params import SVCParams
@@ -166,6 +166,22 @@ def _outputs(c, x, out) -> None:
     out[9], out[10], out[11] = x[18], x[19], x[20]
 
 
+@jit
+def _advance(ops, io, h: float) -> float:
+    """The FMU's step (SVCStepper.kernel): _substep from x into xn, then, if the new state is
+    finite, its outputs into y, xn into x and u1 into u0. Returns a number that is not
+    finite if a new state or an input is not."""
+    c, predictor, p2n, msi, vec, dn = ops
+    x, u0, u1, xn, y = io
+    _substep(c, predictor, p2n, msi, x, u0, u1, h, vec, dn, xn)
+    check = total(xn) + nonfinite(u1)
+    if math.isfinite(check):
+        _outputs(c, xn, y)
+        x[:] = xn
+        u0[:] = u1
+    return check
+
+
 class SVCStepper:
     """Precomputed exponential stepper for one parameter set (matrices cached per step)."""
 
@@ -223,6 +239,27 @@ class SVCStepper:
                           vector([p + (q - p) * wb for p, q in zip(ua, ub)]), hs, out)
             xs, out = out, buffer(23)
         return np.array(xs)
+
+    def kernel(self, h: float) -> tuple[Any, tuple[Any, ...]]:
+        """The FMU's fused step for step size ``h`` (fmi_slave.core_slave.FusedModel): one
+        kernel call when ``h`` needs no splitting, else :meth:`step` and :meth:`outputs`
+        with the same effect."""
+        if h / self.max_step - 1e-9 <= 1.0:  # one substep, as in step()
+            predictor, p2n, msi = self._matrices(h)
+            return _advance, (self._c, predictor, p2n, msi, self._vec, self._dn)
+        return self._split_advance, ()
+
+    def _split_advance(self, ops: tuple[()], io: tuple[Any, ...], h: float) -> float:
+        x, u0, u1, xn, y = io
+        if not math.isfinite(nonfinite(u1)):
+            return math.nan
+        xn[:] = vector(self.step(x, u0, u1, h))
+        check = total(xn)
+        if math.isfinite(check):
+            _outputs(self._c, xn, y)
+            x[:] = xn
+            u0[:] = u1
+        return check
 
     def _substep(self, xs: Any, u0: Any, u1: Any, h: float, out: Any) -> None:
         predictor, p2n, msi = self._matrices(h)

@@ -54,6 +54,25 @@ def test_vehicle_is_bit_identical_with_and_without_numba(probes):
     np.testing.assert_array_equal(jit["vehicle"], py["vehicle"])
 
 
+@pytest.mark.parametrize("core", ["vehicle", "passenger", "svc"])
+@pytest.mark.parametrize("mode", ["compiled", "interpreted"])
+def test_fused_step_is_bit_identical_to_step_and_outputs(probes, core, mode):
+    # The FMUs step through kernel() (one kernel call a step); every other user of a core
+    # through step and outputs: the two must not drift apart, compiled or not.
+    probe = probes[0 if mode == "compiled" else 1]
+    plain, fused = probe[f"{core}_plain"], probe[f"{core}_fused"]
+    assert np.isfinite(plain).all() and plain.shape == fused.shape
+    np.testing.assert_array_equal(fused, plain)
+
+
+def test_fused_vehicle_ride_tilts_the_seat(probes):
+    from vehicle_fmu.dynamics import OUTPUT_NAMES, STATE_NAMES
+
+    plain = probes[0]["vehicle_plain"]
+    tilt = plain[:, len(STATE_NAMES) + len(OUTPUT_NAMES)]
+    assert np.abs(tilt).max() > 0.04 and (tilt == 0.0).sum() > 100  # both branches ran
+
+
 @pytest.mark.parametrize("core", ["passenger", "svc"])
 def test_linear_algebra_cores_agree_to_1e_12(probes, core):
     # Their products are numpy's (BLAS) in Python and plain loops when compiled: the sums

@@ -553,8 +553,11 @@ def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
     the new state: not finite if any state is not."""
     if n <= 0:
         n = _substeps(k, x, h)
-    v, r, pr, phi, w, z, psi, px, py, u, q, th, aa = x
-    d0, y0, z0, m0, c0, o0 = u0
+    # Indexed, not unpacked: x and the inputs may carry trailing entries of an extension
+    # (the tilting seat's states and command, vehicle_fmu/tilting_seat.py).
+    v, r, pr, phi, w, z, psi = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
+    px, py, u, q, th, aa = x[7], x[8], x[9], x[10], x[11], x[12]
+    d0, y0, z0, m0, c0, o0 = u0[0], u0[1], u0[2], u0[3], u0[4], u0[5]
     dd = u1[0] - d0
     dy = u1[1] - y0
     dz = u1[2] - z0
@@ -702,7 +705,8 @@ def _outputs(k, x, u, out) -> None:
     """Outputs (order of OUTPUT_NAMES) for state x and input u, into ``out``."""
     a, b, hp = k[_K_A], k[_K_B], k[_K_HP]
     sx, sy, sz, u_low = k[_K_SX], k[_K_SX + 1], k[_K_SX + 2], k[_K_U_LOW]
-    v, r, pr, phi, w, z, psi, px, py, us, q, th, aa = x
+    v, r, pr, phi, w, z, psi = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
+    px, py, us, q, th, aa = x[7], x[8], x[9], x[10], x[11], x[12]
     delta, fey, fez, mx, mroll = u[0], u[1], u[2], u[3], u[5]
     (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
      x_fl, x_fr, x_rl, x_rr) = _accel(k, v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta),

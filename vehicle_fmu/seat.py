@@ -64,7 +64,8 @@ SEAT_PORT: tuple[str, ...] = ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll"
                               "roll_acc", "yaw_rate", "seat_ax", "pitch", "pitch_rate",
                               "pitch_acc")
 
-__all__ = ["seat_velocity", "seat_acceleration", "tilted_seat_port", "SEAT_PORT"]
+__all__ = ["seat_velocity", "seat_acceleration", "tilted_port", "tilted_seat_port",
+           "SEAT_PORT"]
 
 
 @jit
@@ -125,8 +126,37 @@ def seat_acceleration(
     )
 
 
-def _cross(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+@jit
+def _cross(a0: float, a1: float, a2: float, b0: float, b1: float,
+           b2: float) -> tuple[float, float, float]:
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+
+
+@jit
+def tilted_port(vy: float, vz: float, ay: float, az: float, roll: float, p: float, pd: float,
+                r: float, ax: float, pitch: float, q: float, qd: float, seat_vx: float,
+                yaw_acc: float, tilt: float, tilt_rate: float, tilt_acc: float,
+                d: float) -> tuple[float, ...]:
+    """:func:`tilted_seat_port` of the port's twelve values (the kernels' form)."""
+    c, s = math.cos(tilt), math.sin(tilt)
+    # Delta, v_rel and a_rel of the module docstring (their x components are 0).
+    dy, dz = d * s, d * (1.0 - c)
+    vry, vrz = d * c * tilt_rate, d * s * tilt_rate
+    ary = d * (c * tilt_acc - s * tilt_rate * tilt_rate)
+    arz = d * (s * tilt_acc + c * tilt_rate * tilt_rate)
+    wd0, wd1, wd2 = _cross(p, q, r, 0.0, dy, dz)
+    vpy, vpz = vy + wd1 + vry, vz + wd2 + vrz
+    t0, t1, t2 = _cross(pd, qd, yaw_acc, 0.0, dy, dz)
+    c0, c1, c2 = _cross(p, q, r, wd0, wd1, wd2)
+    k0, k1, k2 = _cross(p, q, r, 0.0, vry, vrz)
+    apx = ax + t0 + c0 + 2.0 * k0
+    apy = ay + t1 + c1 + 2.0 * k1 + ary
+    apz = az + t2 + c2 + 2.0 * k2 + arz
+    q_s = c * q + s * r
+    r_s = -s * q + c * r
+    return (c * vpy + s * vpz, -s * vpy + c * vpz, c * apy + s * apz, -s * apy + c * apz,
+            roll + tilt, p + tilt_rate, pd + tilt_acc, r_s, apx, pitch, q_s,
+            c * qd + s * yaw_acc + tilt_rate * r_s)
 
 
 def tilted_seat_port(
@@ -142,20 +172,7 @@ def tilted_seat_port(
     rad/s, acceleration rad/s^2) about an axis ``axis_height`` (m) above the seat point, in
     the tilted seat's axes; ``port`` is the body-fixed seat's (body axes), ``seat_vx`` and
     ``yaw_acc`` the two body quantities the port does not carry. See the module docstring."""
-    vy, vz, ay, az, roll, p, pd, r, ax, pitch, q, qd = port
-    c, s = math.cos(tilt), math.sin(tilt)
-    d = axis_height
-    w = (p, q, r)
-    alpha = (pd, qd, yaw_acc)
-    delta = (0.0, d * s, d * (1.0 - c))
-    v_rel = (0.0, d * c * tilt_rate, d * s * tilt_rate)
-    a_rel = (0.0, d * (c * tilt_acc - s * tilt_rate**2), d * (s * tilt_acc + c * tilt_rate**2))
-    w_d = _cross(w, delta)
-    v = [a + b + e for a, b, e in zip((seat_vx, vy, vz), w_d, v_rel)]
-    a = [a0 + a1 + a2 + 2.0 * a3 + a4 for a0, a1, a2, a3, a4 in zip(
-        (ax, ay, az), _cross(alpha, delta), _cross(w, w_d), _cross(w, v_rel), a_rel)]
-    q_s = c * q + s * r
-    r_s = -s * q + c * r
-    return [c * v[1] + s * v[2], -s * v[1] + c * v[2], c * a[1] + s * a[2], -s * a[1] + c * a[2],
-            roll + tilt, p + tilt_rate, pd + tilt_acc, r_s, a[0], pitch, q_s,
-            c * qd + s * yaw_acc + tilt_rate * r_s]
+    if len(port) != len(SEAT_PORT):
+        raise ValueError(f"the seat port has {len(SEAT_PORT)} values, got {len(port)}")
+    return list(tilted_port(*[float(v) for v in port], float(seat_vx), float(yaw_acc),
+                            float(tilt), float(tilt_rate), float(tilt_acc), float(axis_height)))

@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
 from fmi_slave.core_slave import CoreSlave, Var
-from vehicle_fmu.dynamics import INPUT_NAMES, OUTPUT_NAMES, VehicleModel
+from vehicle_fmu.dynamics import OUTPUT_NAMES
 from vehicle_fmu.params import VehicleParams
-from vehicle_fmu.seat import SEAT_PORT, tilted_seat_port
+from vehicle_fmu.seat import SEAT_PORT
+from vehicle_fmu.tilting_seat import TILT_OUTPUTS, TILTED, TiltingSeatVehicle
+
+__all__ = ["TILT_OUTPUTS", "TILTED", "TiltingSeatVehicle", "Vehicle"]
 
 _DEFAULTS = VehicleParams()
 
@@ -106,42 +107,8 @@ _OUTPUTS = {
     "seat_tilt_rate": ("rad/s", "seat tilt rate (slope of seat_tilt_cmd over the step)"),
     "seat_tilt_acc": ("rad/s2", "seat tilt acceleration (change of the slope over the step)"),
 }
-#: The seat port the passenger gets: each SEAT_PORT name in the tilted seat's axes.
-TILTED = tuple(f"tilted_{name}" for name in SEAT_PORT)
 _TILTED_OUTPUTS = {f"tilted_{n}": (_OUTPUTS[n][0], f"tilted seat, its axes: {_OUTPUTS[n][1]}")
                    for n in SEAT_PORT}
-TILT_OUTPUTS = ("seat_tilt", "seat_tilt_rate", "seat_tilt_acc")
-_PORT = [OUTPUT_NAMES.index(n) for n in SEAT_PORT]
-_SEAT_VX = OUTPUT_NAMES.index("seat_vx")
-_YAW_ACC = OUTPUT_NAMES.index("yaw_acc")
-_N_CORE_INPUTS = len(INPUT_NAMES)
-
-
-class TiltingSeatVehicle:
-    """The vehicle core with its tilting seat: inputs the core's and seat_tilt_cmd (last),
-    state the core's and (tilt rate, tilt acceleration), outputs the core's, the tilt and the
-    tilted seat port (module docstring)."""
-
-    def __init__(self, params: VehicleParams) -> None:
-        self.core = VehicleModel(params)
-        self.axis_height = params.tilt_axis_height
-
-    def initial_state(self) -> np.ndarray:
-        return np.concatenate([self.core.initial_state(), np.zeros(2)])
-
-    def step(self, x: np.ndarray, u0: np.ndarray, u1: np.ndarray, h: float) -> np.ndarray:
-        xc = self.core.step(x[:-2], u0[:_N_CORE_INPUTS], u1[:_N_CORE_INPUTS], h)
-        rate = (float(u1[-1]) - float(u0[-1])) / h
-        return np.concatenate([xc, [rate, (rate - float(x[-2])) / h]])
-
-    def outputs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        y = self.core.outputs(x[:-2], u[:_N_CORE_INPUTS])
-        tilt = [float(u[-1]), float(x[-2]), float(x[-1])]
-        port = y[_PORT]
-        if tilt != [0.0, 0.0, 0.0]:  # a level seat passes the port on bit for bit
-            port = np.array(tilted_seat_port(port.tolist(), float(y[_SEAT_VX]),
-                                             float(y[_YAW_ACC]), *tilt, self.axis_height))
-        return np.concatenate([y, tilt, port])
 
 
 class Vehicle(CoreSlave):
