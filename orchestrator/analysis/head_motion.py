@@ -104,14 +104,17 @@ def drive_fmu(
     time = np.asarray(time, dtype=float)
     names = list(inputs)
     table = np.column_stack([np.asarray(inputs[n], dtype=float) for n in names])
-    result = np.full((len(time), len(outputs)), np.nan)
+    # Rows collected as lists and made one array at the end: a numpy row assignment per
+    # step would cost about a tenth of an SVC step.
+    rows_out: list[list[float]] = []
     with FmuInstance(fmu_path, Path(fmu_path).stem) as fmu:
         vin, vout = fmu.vrs(names), fmu.vrs(outputs)
         fmu.set_parameters(parameters or {})
         set_real, do_step, get_real = fmu.real_setter(vin), fmu.stepper(), fmu.real_getter(vout)
         set_real(table[0].tolist())
         fmu.initialize(float(time[0]), float(time[-1]))
-        result[0] = get_real()
+        keep = rows_out.append
+        keep(get_real())
         rows = table.tolist()
         times = time.tolist()
         k = 1
@@ -122,18 +125,23 @@ def drive_fmu(
                         raise KeyboardInterrupt
                     set_real(rows[k])
                     do_step(times[k - 1], times[k] - times[k - 1])
-                    result[k] = get_real()
+                    keep(get_real())
         except (Exception, KeyboardInterrupt) as exc:  # noqa: BLE001 - FMPy raises several
-            partial = pd.DataFrame(result[:k], columns=list(outputs))
+            partial = _frame(rows_out[:k], outputs)
             partial.insert(0, "time", time[:k])
             reason = ("interrupted by the user" if isinstance(exc, KeyboardInterrupt)
                       else f"{exc}. {fmu.last_message()}")
             raise SimulationError(
                 f"{Path(fmu_path).name} stopped at t={times[k - 1]:.6g} s: {reason}", partial,
             ) from None
-    df = pd.DataFrame(result, columns=list(outputs))
+    df = _frame(rows_out, outputs)
     df.insert(0, "time", time)
     return df
+
+
+def _frame(rows: list[list[float]], outputs: Sequence[str]) -> pd.DataFrame:
+    return pd.DataFrame(np.array(rows, dtype=float).reshape(-1, len(outputs)),
+                        columns=list(outputs))
 
 
 def msi_from_head_motion(
