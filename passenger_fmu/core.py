@@ -515,7 +515,6 @@ class PassengerModel:
                    np.asarray(u1, dtype=float), self._w01)
         return x1 if JIT else np.array(x1)
 
-
     def kernel(self, h: float) -> tuple[Any, tuple[Any, ...]]:
         """The FMU's fused step for step size ``h`` (fmi_slave.core_slave.FusedModel)."""
         phi, gam = self.discrete(h)
