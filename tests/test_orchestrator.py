@@ -201,3 +201,22 @@ def test_an_fmu_failure_mid_ride_keeps_the_rows_before_it(fmu_dir, monkeypatch):
     assert "steer=nan" in result.message and "t = 4.95 s" in result.message
     assert result.df["time"].iloc[-1] == pytest.approx(4.9)
     assert np.isfinite(result.df.drop(columns="steer").to_numpy()).all()
+
+
+def test_plot_envelope_keeps_every_peak_at_plot_resolution():
+    from orchestrator.analysis.plots import envelope
+
+    rng = np.random.default_rng(3)
+    t = np.arange(144_001) * 0.05  # a 2-hour ride's rows
+    y = np.sin(2 * np.pi * 0.3 * t) + 0.1 * rng.standard_normal(len(t))
+    y[77_777] = 5.0  # a single-sample spike must survive
+    te, ye = envelope(t, y, bins=2000)
+    assert len(te) <= 2 * 2000 + 72 and np.all(np.diff(te) >= 0)
+    assert ye.max() == 5.0 and ye.min() == y.min()
+    # Each run of 72 samples keeps its own extremes (the pixels' worth of line).
+    runs = y[:144_000].reshape(2000, 72)
+    kept = ye[:4000].reshape(2000, 2)
+    np.testing.assert_array_equal(kept.max(axis=1), runs.max(axis=1))
+    np.testing.assert_array_equal(kept.min(axis=1), runs.min(axis=1))
+    short = np.arange(5000.0)
+    assert envelope(short, short)[0] is short  # fewer than 4 samples a run: unchanged

@@ -25,6 +25,29 @@ def _time_axis(t: np.ndarray) -> tuple[np.ndarray, str]:
     return (t / 60.0, "time (min)") if t[-1] > 600.0 else (t, "time (s)")
 
 
+#: Runs of samples per line in a time-series panel (the panels are 880 px wide).
+ENVELOPE_BINS = 2000
+
+
+def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[np.ndarray,
+                                                                                np.ndarray]:
+    """A long line reduced to what a plot of it can show: the samples cut into ``bins`` runs,
+    each drawn as its smallest and largest value in time order (min-max decimation). At a
+    resolution of fewer than ``bins`` pixels the line looks the same, peaks included; drawing
+    144 000 points per panel made the plots the slowest part of writing a 2-hour result.
+    Series shorter than four samples per run are returned as they are."""
+    size = len(t) // bins
+    if size < 4:
+        return t, y
+    m = size * bins
+    tb, yb = t[:m].reshape(bins, size), y[:m].reshape(bins, size)
+    lo, hi = yb.argmin(axis=1), yb.argmax(axis=1)  # a NaN is kept: the line breaks there
+    rows = np.arange(bins)[:, None]
+    pick = np.sort(np.column_stack((lo, hi)), axis=1)
+    return (np.concatenate((tb[rows, pick].ravel(), t[m:])),
+            np.concatenate((yb[rows, pick].ravel(), y[m:])))
+
+
 def plot_panels(
     df: pd.DataFrame,
     panels: Sequence[tuple[str, str, float]],
@@ -43,10 +66,11 @@ def plot_panels(
     axes = np.atleast_1d(axes)
     t, xlabel = _time_axis(df["time"].to_numpy())
     for ax, (column, label, scale) in zip(axes, panels):
-        ax.plot(t, df[column].to_numpy() * scale, lw=0.6,
+        ax.plot(*envelope(t, df[column].to_numpy() * scale), lw=0.6,
                 label=overlays[column][0] if column in overlays else None)
         for line_label, values in overlays.get(column, ("", ()))[1]:
-            ax.plot(t, values, "--", lw=0.9, label=line_label)
+            ax.plot(*envelope(t, np.asarray(values, dtype=float)), "--", lw=0.9,
+                    label=line_label)
         if column in overlays:
             ax.legend(fontsize="small", loc="best")
         ax.set_ylabel(label)
