@@ -42,6 +42,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fmi_slave.csv_table import read_table
+
 Array = NDArray[np.float64]
 
 TABLE_COLUMNS: tuple[str, ...] = (
@@ -142,17 +144,7 @@ class MotionTable:
             raise ValueError("the recording parameter is empty; set it to the motion table "
                              f"(CSV with columns {', '.join(TABLE_COLUMNS)})")
         lines = text.strip().splitlines()
-        header = tuple(h.strip() for h in lines[0].split(","))
-        if header != TABLE_COLUMNS:
-            raise ValueError(f"motion table header is {','.join(header)}; expected "
-                             f"{','.join(TABLE_COLUMNS)}")
-        try:
-            data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
-        except ValueError as exc:
-            raise ValueError(f"motion table: {exc}") from None
-        if data.shape[0] < 2 or data.shape[1] != len(TABLE_COLUMNS):
-            raise ValueError(f"motion table needs at least two rows of {len(TABLE_COLUMNS)} "
-                             "numbers")
+        _, data = read_table(lines, "motion table", (TABLE_COLUMNS,))
         if not np.isfinite(data).all():
             row = int(np.argwhere(~np.isfinite(data))[0][0])
             raise ValueError(f"motion table row {row + 1} is not finite")

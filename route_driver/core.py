@@ -33,6 +33,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from fmi_slave.csv_table import read_table
+
 Array = NDArray[np.float64]
 
 INPUT_NAMES = ("x", "y", "yaw", "speed", "yaw_rate")
@@ -138,17 +140,7 @@ class RouteTable:
             raise ValueError("the route parameter is empty; set it to the route table "
                              f"(CSV with columns {', '.join(ROUTE_COLUMNS)})")
         lines = text.strip().splitlines()
-        header = [h.strip() for h in lines[0].split(",")]
-        if tuple(header) != ROUTE_COLUMNS:
-            raise ValueError(f"route table header is {','.join(header)}; expected "
-                             f"{','.join(ROUTE_COLUMNS)}")
-        try:
-            data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
-        except ValueError as exc:
-            raise ValueError(f"route table: {exc}") from None
-        if data.shape[0] < 2 or data.shape[1] != len(ROUTE_COLUMNS):
-            raise ValueError("route table needs at least two rows of "
-                             f"{len(ROUTE_COLUMNS)} numbers")
+        _, data = read_table(lines, "route table", (ROUTE_COLUMNS,))
         if not np.isfinite(data).all():
             raise ValueError(f"route table row {int(np.argmax(~np.isfinite(data).all(1))) + 2} "
                              "is not finite")

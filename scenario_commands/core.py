@@ -27,6 +27,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from fmi_slave.csv_table import read_table
+
 Array = NDArray[np.float64]
 
 INPUT_NAMES = ("speed",)
@@ -88,16 +90,7 @@ class CommandTable:
             raise ValueError("the command table is empty; set the String parameter 'table' or "
                              "ship resources/commands.csv (columns "
                              f"{','.join(STEER_COLUMNS)} or {','.join(SPEED_COLUMNS)})")
-        header = tuple(h.strip() for h in lines[0].split(","))
-        if header not in (STEER_COLUMNS, SPEED_COLUMNS):
-            raise ValueError(f"command table header is {','.join(header)}; expected "
-                             f"{','.join(STEER_COLUMNS)} or {','.join(SPEED_COLUMNS)}")
-        try:
-            data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
-        except ValueError as exc:
-            raise ValueError(f"command table: {exc}") from None
-        if data.shape[0] < 2 or data.shape[1] != len(header):
-            raise ValueError(f"command table needs at least two rows of {len(header)} numbers")
+        header, data = read_table(lines, "command table", (STEER_COLUMNS, SPEED_COLUMNS))
         if not np.isfinite(data).all():
             raise ValueError("command table has a value that is not finite")
         if not np.all(np.diff(data[:, 0]) > 0):
