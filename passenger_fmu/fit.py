@@ -44,6 +44,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .frequency_response import (
+    FAMILY_DOFS,
+    Mode,
     modes,
     principal_peak,
     steady_turn,
@@ -230,6 +232,14 @@ START = np.concatenate((np.zeros(len(SCALE_NAMES)),
 #: (outside it the base reasoning would be void), element damping ratios 0.02-2.
 BOUNDS = (np.log(np.r_[np.full(len(SCALE_NAMES), 0.1), np.full(len(ZETA_NAMES), 0.02)]),
           np.log(np.r_[np.full(len(SCALE_NAMES), 10.0), np.full(len(ZETA_NAMES), 2.0)]))
+#: Relative step of the finite-difference Jacobian. The residuals are smooth to ~1e-14
+#: (peaks are roots of the exact slope, modes are eigenvalues), so 1e-6 costs ~1e-8 of
+#: rounding in the Jacobian and ~1e-6 of truncation: far below what moves the optimum.
+DIFF_STEP = 1e-6
+#: Modes of the model: one per DOF of the two subsystems.
+N_MODES = sum(len(dofs) for dofs in FAMILY_DOFS.values())
+#: Evaluations allowed; the fit converges on xtol in about 210 (tolerances 1e-12).
+MAX_NFEV = 1000
 #: Frequency grid of the fit's peak search (refined by a bounded scalar search).
 FIT_FREQS = np.geomspace(0.2, 12.0, 240)
 
@@ -269,6 +279,16 @@ class Limit:
     limit: float
     scale: float
     source: str
+
+    def excess(self, value: float) -> float:
+        """The residual: ~0 below the limit, (value - limit) / scale above it.
+
+        A softplus of width ``scale`` instead of max(0, .): the optimum sits on the limit,
+        where a kink would make the Jacobian jump from one evaluation to the next and the
+        trust region stall at a machine-dependent point.
+        """
+        z = (value - self.limit) / self.scale
+        return float(np.logaddexp(0.0, z))
 
 
 #: Steady-turn lateral acceleration (m/s^2) at which the pelvis sliding is limited.
@@ -370,9 +390,9 @@ def achieved(p: PassengerParams, freqs: np.ndarray = FIT_FREQS) -> dict[str, flo
 
 
 def residuals(theta: np.ndarray) -> np.ndarray:
-    """Weighted target residuals, the limits' excess, every mode's damping ratio, and the two
-    priors."""
-    n_res = len(TARGETS) + len(LIMITS) + 12 + len(VARIABLE_NAMES)
+    """Weighted target residuals, the limits' excess, every mode's damping ratio
+    (:func:`mode_damping_residuals`), and the two priors."""
+    n_res = len(TARGETS) + len(LIMITS) + N_MODES + len(VARIABLE_NAMES)
     try:
         p = build(theta)
         a = achieved(p)
@@ -380,13 +400,24 @@ def residuals(theta: np.ndarray) -> np.ndarray:
     except (ValueError, IndexError):
         return np.full(n_res, 1e3)
     r = [(a[t.name] - t.value) / t.scale for t in TARGETS]
-    r += [max(0.0, a[c.name] - c.limit) / c.scale for c in LIMITS]
-    r += [(m.damping - ZETA_TARGET) / ZETA_SCALE for m in em]
-    r += [10.0] * (12 - len(em))
+    r += [c.excess(a[c.name]) for c in LIMITS]
+    r += mode_damping_residuals(em)
     theta = np.asarray(theta, dtype=float)
     r += list(theta[:len(SCALE_NAMES)] / STIFFNESS_PRIOR_SCALE)
     r += list((theta[len(SCALE_NAMES):] - math.log(ZETA_TARGET)) / PRIOR_SCALE)
     return np.array(r[:n_res])
+
+
+def mode_damping_residuals(em: list[Mode]) -> list[float]:
+    """((zeta - ZETA_TARGET) / ZETA_SCALE) of every mode, by family and frequency
+    (:func:`~passenger_fmu.frequency_response.modes`); a mode missing from a family (an
+    unpaired real eigenvalue) counts 10."""
+    out = []
+    for family, dofs in FAMILY_DOFS.items():
+        zetas = [m.damping for m in em if m.family == family]
+        out += [(z - ZETA_TARGET) / ZETA_SCALE for z in zetas]
+        out += [10.0] * (len(dofs) - len(zetas))
+    return out
 
 
 @dataclass
@@ -404,8 +435,11 @@ class FitResult:
 def fit(start: np.ndarray | None = None) -> FitResult:
     """Run the deterministic least-squares fit and round the result (5 significant digits)."""
     x0 = START if start is None else np.asarray(start, dtype=float)
-    res = least_squares(residuals, x0, method="trf", bounds=BOUNDS, diff_step=1e-6,
-                        xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=200)
+    res = least_squares(residuals, x0, method="trf", bounds=BOUNDS, diff_step=DIFF_STEP,
+                        x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=MAX_NFEV)
+    if res.status < 1:
+        raise RuntimeError(f"the passenger fit did not converge in {res.nfev} evaluations "
+                           f"({res.message}); raise MAX_NFEV in passenger_fmu/fit.py")
     p = build(res.x, round_digits=5).validate()
     _, sources = anthropometry()
     return FitResult(p, res.x, achieved(p), float(res.cost), int(res.nfev), sources)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq
 
 from .core import (
     L_FBY,
@@ -103,27 +103,35 @@ def _lin(model: PassengerModel, row: int, x: CArray, w: CArray) -> CArray:
     return x @ model.Cl[row] + w @ model.Dl[row]
 
 
-def apparent_mass(p: PassengerParams, freqs: ArrayLike, direction: str) -> CArray:
-    """Complex apparent mass (kg) for ``direction`` "vertical" or "lateral"."""
+#: (sign, output row, offset) of each response: H = sign (Cl X + Dl w) + offset.
+#: Apparent mass is minus the seat force per unit acceleration; head transmissibility is
+#: f_bz - g = a_z + z_H'' (vertical), f_by = a_y + y_H'' (lateral), both for a level seat, and
+#: (phi + theta_H) / phi for roll.
+_OUTPUTS: dict[str, dict[str, tuple[float, int, float]]] = {
+    "apparent_mass": {"vertical": (-1.0, L_SFZ, 0.0), "lateral": (-1.0, L_SFY, 0.0)},
+    "transmissibility": {"vertical": (1.0, L_FBZ, 0.0), "lateral": (1.0, L_FBY, 0.0),
+                         "roll": (1.0, L_THH, 1.0)},
+}
+
+
+def _response(p: PassengerParams, kind: str, freqs: ArrayLike, direction: str) -> CArray:
+    if direction not in _OUTPUTS[kind]:
+        raise ValueError(f"unknown direction {direction!r}; use "
+                         f"{' or '.join(_OUTPUTS[kind])}")
+    sign, row, offset = _OUTPUTS[kind][direction]
     model = model_for(p)
     w = forcing_per_unit(direction, freqs, p)
-    x = state_response(model, freqs, w)
-    row = {"vertical": L_SFZ, "lateral": L_SFY}[direction]
-    return -_lin(model, row, x, w)
+    return sign * _lin(model, row, state_response(model, freqs, w), w) + offset
+
+
+def apparent_mass(p: PassengerParams, freqs: ArrayLike, direction: str) -> CArray:
+    """Complex apparent mass (kg) for ``direction`` "vertical" or "lateral"."""
+    return _response(p, "apparent_mass", freqs, direction)
 
 
 def head_transmissibility(p: PassengerParams, freqs: ArrayLike, direction: str) -> CArray:
     """Complex head/seat transmissibility for "vertical", "lateral" or "roll" seat input."""
-    model = model_for(p)
-    w = forcing_per_unit(direction, freqs, p)
-    x = state_response(model, freqs, w)
-    if direction == "vertical":
-        return _lin(model, L_FBZ, x, w)  # f_bz - g = a_z + z_H'' for a level seat
-    if direction == "lateral":
-        return _lin(model, L_FBY, x, w)  # f_by = a_y + y_H'' for a level seat
-    if direction == "roll":
-        return 1.0 + _lin(model, L_THH, x, w)  # (phi + theta_H) / phi
-    raise ValueError(f"unknown direction {direction!r}; use vertical, lateral or roll")
+    return _response(p, "transmissibility", freqs, direction)
 
 
 def head_roll_per_lateral_acc(p: PassengerParams, freqs: ArrayLike,
@@ -185,12 +193,45 @@ def local_peaks(freqs: ArrayLike, mag: ArrayLike) -> NDArray[np.intp]:
     return idx[np.argsort(-m[idx])]
 
 
-def refine_peak(fun, f_lo: float, f_hi: float) -> tuple[float, float]:
-    """(f, |fun(f)|) of the maximum of |fun| in [f_lo, f_hi] (bounded scalar search)."""
-    res = minimize_scalar(lambda lf: -abs(complex(fun(math.exp(lf)))),
-                          bounds=(math.log(f_lo), math.log(f_hi)), method="bounded",
-                          options={"xatol": 1e-9})
-    return math.exp(res.x), -float(res.fun)
+def _response_and_slope(p: PassengerParams, kind: str, direction: str,
+                        f: float) -> tuple[complex, complex]:
+    """(H(f), dH/df) of the response ``kind`` in ``direction``, exact to rounding.
+
+    H = sign (Cl X + Dl w) + offset with X = Z^-1 B w, Z = j 2 pi f I - A, so
+    dX/df = Z^-1 (B dw/df - j 2 pi X). Every scenario's forcing is w0 + f^2 w2, hence
+    dw/df = 2 f (w(1) - w(0)).
+    """
+    model = model_for(p)
+    sign, row, offset = _OUTPUTS[kind][direction]
+    w = forcing_per_unit(direction, [f], p)[0]
+    ends = forcing_per_unit(direction, [0.0, 1.0], p)
+    dw = 2.0 * f * (ends[1] - ends[0])
+    z = 2j * math.pi * f * np.eye(model.A.shape[0]) - model.A
+    x = np.linalg.solve(z, model.B @ w)
+    dx = np.linalg.solve(z, model.B @ dw - 2j * math.pi * x)
+    h = sign * (model.Cl[row] @ x + model.Dl[row] @ w) + offset
+    return complex(h), complex(sign * (model.Cl[row] @ dx + model.Dl[row] @ dw))
+
+
+def refine_peak(p: PassengerParams, kind: str, direction: str, f_lo: float, f_mid: float,
+                f_hi: float) -> tuple[float, float]:
+    """(f, |H(f)|) of the top of |H| near the grid's local maximum ``f_mid`` (between its
+    neighbours ``f_lo`` and ``f_hi``): the root of d|H|^2/df.
+
+    A search on |H| itself finds a peak's frequency only to about sqrt(machine epsilon)
+    (the top is flat to second order), so its last digits follow the rounding of the
+    machine; the slope crosses zero linearly and pins the frequency to ~1e-15.
+    """
+    def slope(freq: float) -> float:
+        h, dh = _response_and_slope(p, kind, direction, freq)
+        return (h.conjugate() * dh).real
+
+    s_mid = slope(f_mid)
+    a, b = (f_mid, f_hi) if s_mid > 0.0 else (f_lo, f_mid)
+    f = f_mid
+    if s_mid != 0.0 and slope(a) > 0.0 > slope(b):
+        f = brentq(slope, a, b, xtol=1e-15 * a, rtol=4.0 * np.finfo(float).eps)
+    return f, abs(_response_and_slope(p, kind, direction, f)[0])
 
 
 @dataclass(frozen=True)
@@ -206,12 +247,11 @@ def response_peaks(p: PassengerParams, kind: str, direction: str,
                    freqs: ArrayLike = DEFAULT_FREQS) -> list[Peak]:
     """Refined peaks of |apparent mass| (kind "apparent_mass") or |transmissibility|."""
     f = np.asarray(freqs, dtype=float)
-    fun = {"apparent_mass": apparent_mass, "transmissibility": head_transmissibility}[kind]
-    mag = np.abs(fun(p, f, direction))
-    static = abs(complex(fun(p, [1e-4], direction)[0]))
+    mag = np.abs(_response(p, kind, f, direction))
+    static = abs(complex(_response(p, kind, [1e-4], direction)[0]))
     peaks = []
     for i in local_peaks(f, mag):
-        fp, vp = refine_peak(lambda x: fun(p, [x], direction)[0], f[i - 1], f[i + 1])
+        fp, vp = refine_peak(p, kind, direction, f[i - 1], f[i], f[i + 1])
         peaks.append(Peak(fp, vp, vp / static if static > 0 else math.inf))
     return peaks
 
@@ -237,50 +277,77 @@ class Mode:
     dominant: str
 
 
+#: The DOFs of the two decoupled subsystems (a level seat couples nothing across them).
+FAMILY_DOFS: dict[str, list[int]] = {
+    "vertical": [iz(i) for i in range(4)],
+    "lateral-roll": sorted([iy(i) for i in range(4)] + [ith(i) for i in range(4)]),
+}
+
+
+def _blocks(matrix: Array, dofs: list[int], width: int) -> Array:
+    """The rows and columns of ``dofs`` in each of the ``width`` x ``width`` DOF blocks."""
+    idx = [b * N_DOF + d for b in range(width) for d in dofs]
+    rest = [k for k in range(matrix.shape[0]) if k not in idx]
+    if np.any(matrix[np.ix_(idx, rest)]) or np.any(matrix[np.ix_(rest, idx)]):
+        raise ValueError("the vertical and lateral-roll subsystems are coupled")
+    return matrix[np.ix_(idx, idx)]
+
+
 def modes(p: PassengerParams) -> list[Mode]:
-    """All modes of the model (complex eigenvalues of A), sorted by natural frequency.
+    """All modes of the model (complex eigenvalues of A), sorted by family (vertical, then
+    lateral-roll) and natural frequency within it.
+
+    Each family is the eigenproblem of its own subsystem: the two are exactly decoupled, and
+    solved together a vertical and a lateral mode of nearly equal frequency would swap places
+    (and mix eigenvectors) from one parameter set to the next, a kink the fit cannot step over.
 
     An underdamped mode is a complex pair lambda: f = |lambda| / 2 pi, zeta = -Re / |lambda|.
     An overdamped mode is a pair of real eigenvalues l1, l2 whose eigenvectors have the same
     shape (paired by the largest |cosine| between their position parts): f = sqrt(l1 l2) /
     2 pi, zeta = -(l1 + l2) / (2 sqrt(l1 l2)) >= 1, continuous with the underdamped formula.
     """
-    from .core import DOF_NAMES
-
     model = model_for(p)
-    lam, vec = np.linalg.eig(model.A)
-    zdofs = [iz(i) for i in range(4)]
     weight = np.sqrt(np.diag(model.matrices.M))
     out: list[Mode] = []
+    for family, dofs in FAMILY_DOFS.items():
+        lam, vec = np.linalg.eig(_blocks(model.A, dofs, 2))
+        out += sorted(_family_modes(lam, vec[:len(dofs)], family, dofs, weight[dofs]),
+                      key=lambda m: m.freq)
+    return out
 
-    def describe(v: CArray) -> tuple[str, str]:
-        share_z = float(np.sum(np.abs(v[zdofs]) ** 2) / np.sum(np.abs(v) ** 2))
-        family = "vertical" if share_z > 0.5 else "lateral-roll"
-        return family, DOF_NAMES[int(np.argmax(np.abs(v) * weight))]
 
+def _family_modes(lam: CArray, shapes: CArray, family: str, dofs: list[int],
+                  weight: Array) -> list[Mode]:
+    from .core import DOF_NAMES
+
+    def dominant(v: CArray) -> str:
+        return DOF_NAMES[dofs[int(np.argmax(np.abs(v) * weight))]]
+
+    out: list[Mode] = []
     reals: list[int] = []
     for k in range(lam.size):
         if abs(lam[k].imag) <= 1e-9 * abs(lam[k]):
             reals.append(k)
         elif lam[k].imag > 0:
             wn = abs(lam[k])
-            out.append(Mode(wn / (2 * math.pi), -lam[k].real / wn, *describe(vec[:N_DOF, k])))
-    shapes = {k: np.real(vec[:N_DOF, k]) * weight for k in reals}
-    shapes = {k: v / np.linalg.norm(v) for k, v in shapes.items()}
+            out.append(Mode(wn / (2 * math.pi), -lam[k].real / wn, family,
+                            dominant(shapes[:, k])))
+    unit = {k: np.real(shapes[:, k]) * weight for k in reals}
+    unit = {k: v / np.linalg.norm(v) for k, v in unit.items()}
     while len(reals) >= 2:
         a = reals.pop(0)
-        b = max(reals, key=lambda j: abs(float(shapes[a] @ shapes[j])))
+        b = max(reals, key=lambda j: abs(float(unit[a] @ unit[j])))
         reals.remove(b)
         l1, l2 = float(lam[a].real), float(lam[b].real)
         wn = math.sqrt(l1 * l2) if l1 * l2 > 0 else 0.0
         zeta = -(l1 + l2) / (2 * wn) if wn > 0 else math.inf
-        out.append(Mode(wn / (2 * math.pi), zeta, *describe(np.real(vec[:N_DOF, a]))))
-    out.sort(key=lambda m: m.freq)
+        out.append(Mode(wn / (2 * math.pi), zeta, family, dominant(np.real(shapes[:, a]))))
     return out
 
 
 def undamped_modes(p: PassengerParams) -> list[Mode]:
-    """Undamped modes of (M, K + K_g) with the modal damping ratios phi^T C phi / (2 omega).
+    """Undamped modes of (M, K + K_g) with the modal damping ratios phi^T C phi / (2 omega),
+    by family and frequency as :func:`modes`.
 
     The damping ratio ignores the off-diagonal modal damping (the element dampers are not
     proportional); it is smooth in the parameters, which the fit needs, and close to the
@@ -291,18 +358,18 @@ def undamped_modes(p: PassengerParams) -> list[Mode]:
     from .core import DOF_NAMES
 
     mats = model_for(p).matrices
-    k = mats.K + mats.G
-    om2, phi = eigh(0.5 * (k + k.T), mats.M)
-    zdofs = [iz(i) for i in range(4)]
     out = []
-    for n in range(om2.size):
-        v = phi[:, n]
-        wn = math.sqrt(max(om2[n], 0.0))
-        zeta = float(v @ mats.C @ v) / (2.0 * wn) if wn > 0 else math.inf
-        share_z = float(np.sum(v[zdofs] ** 2) / np.sum(v**2))
-        family = "vertical" if share_z > 0.5 else "lateral-roll"
-        dominant = DOF_NAMES[int(np.argmax(np.abs(v) * np.sqrt(np.diag(mats.M))))]
-        out.append(Mode(wn / (2 * math.pi), zeta, family, dominant))
+    for family, dofs in FAMILY_DOFS.items():
+        k = _blocks(mats.K + mats.G, dofs, 1)
+        m = _blocks(mats.M, dofs, 1)
+        c = _blocks(mats.C, dofs, 1)
+        om2, phi = eigh(0.5 * (k + k.T), m)
+        for n in range(om2.size):
+            v = phi[:, n]
+            wn = math.sqrt(max(om2[n], 0.0))
+            zeta = float(v @ c @ v) / (2.0 * wn) if wn > 0 else math.inf
+            dominant = DOF_NAMES[dofs[int(np.argmax(np.abs(v) * np.sqrt(np.diag(m))))]]
+            out.append(Mode(wn / (2 * math.pi), zeta, family, dominant))
     return out
 
 

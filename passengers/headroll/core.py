@@ -77,12 +77,12 @@ FIT_PROVENANCE = (
 class _HeadRollResponse:
     """The fitted head-roll response: the fields of :class:`HeadRollParams` ahead of the body."""
 
-    K: float = parameter(0.0771547833945724, "rad.s2/m",
+    K: float = parameter(0.07217390859356593, "rad.s2/m",
                          "static head roll relative to the body per unit lateral specific force "
                          "(fitted to the 12-DOF passenger)")
-    omega_n: float = parameter(5.804867366161384, "rad/s",
+    omega_n: float = parameter(5.5041995045430525, "rad/s",
                                "natural angular frequency of the head-roll response (fitted)")
-    zeta: float = parameter(0.21838892960022505, "1",
+    zeta: float = parameter(0.2867402974665267, "1",
                             "damping ratio of the head-roll response (fitted)")
 
 
