@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from series_compare import RIDE_RTOL
 
 from controllers.common.actuator import ActuatorLimits, actuator_step
 from controllers.common.core import U
@@ -314,7 +315,8 @@ def test_optimize_finds_the_fine_scan_optimum(fmu_dir, tmp_path):
                       tmp_path)
     assert abs(report["best_params"]["compensation"] - best_scan) <= 0.1
     assert report["best_value"] <= min(values) * 1.05
-    assert report["rerun_value"] == report["best_value"]  # re-run reproduces the trial
+    # The re-run (this process) reproduces the trial (a worker process) to rounding.
+    assert report["rerun_value"] == pytest.approx(report["best_value"], rel=RIDE_RTOL)
     assert (tmp_path / "trials.csv").is_file() and (tmp_path / "convergence.png").is_file()
     again = optimize(s, fmu, fmu_dir, {"compensation": (0.5, 1.1)}, "msi_final", [], 10,
                      tmp_path)

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from series_compare import rounding_atol
 
-from fmi_slave import jit
 from passenger_fmu import (
     INPUT_NAMES,
     OUTPUT_NAMES,
@@ -37,6 +37,9 @@ from passenger_fmu.frequency_response import (
     zamzuri_head_roll_deg,
 )
 from passenger_fmu.params import PARAMETER_FILE
+
+#: Compared with stored data and closed forms; CI runs them again on an emulated CPU.
+pytestmark = pytest.mark.numerics
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -297,9 +300,10 @@ def test_body_roll_tilts_gravity_into_positive_lateral_specific_force(p):
 
 # -- fore-aft and pitch: rigid transfer -----------------------------------------------------
 def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port():
-    """With zero fore-aft and pitch inputs every output but head_fx equals, bit for bit, that
-    of the core before the port had them (commit ccd5543, its parameters; data generated
-    then). head_fx now reads seat_ax (which carried -yaw_rate seat_vy before)."""
+    """With zero fore-aft and pitch inputs every output but head_fx equals that of the core
+    before the port had them (commit ccd5543, its parameters; data generated then, on another
+    machine: equal to rounding, tests/series_compare.py). head_fx now reads seat_ax (which
+    carried -yaw_rate seat_vy before)."""
     import json
 
     golden = np.load(DATA / "lateral_outputs_ccd5543.npz")
@@ -318,11 +322,8 @@ def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port():
         if name == "head_fx":
             continue
         ref = golden["Passenger12DOF"][:, i]
-        if jit.ENABLED:  # compiled products sum in another order than BLAS (docs/performance.md)
-            np.testing.assert_allclose(ys[:, OUT[name]], ref, rtol=0.0,
-                                       atol=1e-12 * (np.abs(ref).max() + 1e-300), err_msg=name)
-        else:
-            assert np.array_equal(ys[:, OUT[name]], ref), name
+        np.testing.assert_allclose(ys[:, OUT[name]], ref, rtol=0.0, err_msg=name,
+                                   atol=rounding_atol(ref, terms=len(x), steps=len(us)))
     assert np.abs(golden["Passenger12DOF"][:, names.index("head_fy")]).max() > 1.0
 
 
@@ -432,6 +433,8 @@ def test_stored_parameters_reproduce_the_fit_targets(p):
     with PARAMETER_FILE.open("rb") as fh:
         stored = tomllib.load(fh)["fit"]
     got = passenger_fit.achieved(p)
+    # Peaks are roots of the exact slope and modes eigenvalues: ~1e-14 between machines
+    # (tests/test_cpu_emulation.py); 1e-9 leaves five orders and still sees any change.
     for name, value in stored["achieved"].items():
         assert got[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
     # The published ranges (docs/passenger.md) and the physiological sliding limit.
@@ -446,10 +449,16 @@ def test_stored_parameters_reproduce_the_fit_targets(p):
 
 
 def test_fit_rerun_reproduces_the_stored_parameters(p):
+    """The fit from its documented start lands on the shipped parameters within 1 % and every
+    target within its stated tolerance, on this CPU and (CI) on the emulated one: the fit is
+    well posed (docs/passenger.md, identifiability)."""
     result = passenger_fit.fit()
     fitted = result.params.as_dict()
     for name, value in p.as_dict().items():
-        assert fitted[name] == pytest.approx(value, rel=2e-3), name
+        assert fitted[name] == pytest.approx(value, rel=0.01), name
+    for t in passenger_fit.TARGETS:
+        stored = passenger_fit.achieved(p)[t.name]
+        assert abs(result.achieved[t.name] - stored) <= 0.01 * t.scale, t.name
 
 
 # -- time stepping ---------------------------------------------------------------------------

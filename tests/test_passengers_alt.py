@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from series_compare import rounding_atol
 
 import passengers.driver
 import passengers.headroll
@@ -382,10 +383,12 @@ def test_seat_ax_reaches_the_head_as_head_fx_and_pitch_rate_as_head_wy(name):
     assert y["head_wy"] == 0.07 and y["head_wx"] == 0.0 and y["head_wz"] == 0.0
 
 
+@pytest.mark.numerics
 @pytest.mark.parametrize("name", [*ALT, "PassengerExample"])
 def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port(name):
-    """Zero fore-aft and pitch inputs: every output but head_fx equals, bit for bit, that of
-    the core before the port had them (commit ccd5543; data generated then)."""
+    """Zero fore-aft and pitch inputs: every output but head_fx equals that of the core before
+    the port had them (commit ccd5543; data generated then, on another machine: equal to
+    rounding, tests/series_compare.py)."""
     golden = np.load(ROOT / "tests" / "data" / "lateral_outputs_ccd5543.npz")
     module, p = _passengers()[name]
     if name == "PassengerHeadRoll":  # its defaults then: the fit to that commit's 12-DOF
@@ -401,7 +404,10 @@ def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port(name):
     ys = np.array(ys)
     for i, out in enumerate(str(n) for n in golden["names"]):
         if out != "head_fx":
-            assert np.array_equal(ys[:, module.OUTPUT_NAMES.index(out)], golden[name][:, i]), out
+            ref = golden[name][:, i]
+            np.testing.assert_allclose(ys[:, module.OUTPUT_NAMES.index(out)], ref, rtol=0.0,
+                                       atol=rounding_atol(ref, terms=max(len(x), 8),
+                                                          steps=len(us)), err_msg=out)
 
 
 # -- defaults and their provenance ----------------------------------------------------------

@@ -10,6 +10,9 @@ import svc_fmu
 from svc_fmu import equations as eq
 from svc_fmu.integrator import SVCStepper, rotate_gravity
 
+#: Compared with stored data and closed forms; CI runs them again on an emulated CPU.
+pytestmark = pytest.mark.numerics
+
 G = 9.81
 
 
@@ -155,6 +158,7 @@ def test_default_max_step_keeps_msi_within_0_1_percent_of_fine_substeps():
 @pytest.mark.parametrize(
     "field, value", [("tau", -1.0), ("b", 0.0), ("K_vc", 0.0), ("P", 120.0), ("K_a", np.nan)]
 )
+
 def test_unphysical_parameters_are_refused_by_name(field, value):
     with pytest.raises(ValueError, match=field):
         svc_fmu.IN1.replace(**{field: value})

@@ -7,8 +7,10 @@ import dataclasses
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
+from series_compare import RIDE_RTOL
 
 from orchestrator.cosim.master import run_scenario
 from orchestrator.errors import UserError
@@ -46,7 +48,11 @@ def quiet(_: str) -> None:
     pass
 
 
-def test_a_grid_on_the_cluster_equals_single_rides_bit_for_bit(tmp_path, engine, fmu_dir):
+@pytest.mark.numerics
+def test_a_grid_on_the_cluster_equals_single_rides_to_rounding(tmp_path, engine, fmu_dir):
+    """Each ride of a grid on Dask's workers equals the same ride in this process; the two
+    processes may round differently (their own thread settings, docs/sweeps.md), so to
+    RIDE_RTOL, not bit for bit."""
     path = write(tmp_path, GRID)
     run = run_sweep(path, tmp_path / "out", fmu_dir=fmu_dir, engine=engine, say=quiet)
     table = run.table
@@ -62,9 +68,9 @@ def test_a_grid_on_the_cluster_equals_single_rides_bit_for_bit(tmp_path, engine,
                              base.steering, amplitude_deg=row["steering.amplitude_deg"]))
         single = run_scenario(s, fmu_dir, build=False)
         for key in ("msi_final", "lat_acc_amplitude", "head_roll_amplitude_deg"):
-            assert row[key] == single.summary[key], key  # bit for bit
+            assert row[key] == pytest.approx(single.summary[key], rel=RIDE_RTOL), key
         series = pd.read_parquet(tmp_path / "out" / "series" / f"{row['ride']}.parquet")
-        assert series["msi"].to_numpy().tobytes() == single.df["msi"].to_numpy().tobytes()
+        np.testing.assert_allclose(series["msi"], single.df["msi"], rtol=RIDE_RTOL, atol=0.0)
     assert (tmp_path / "out" / "sweep.csv").is_file()
     for png in ("msi_final_vs_vehicle.speed_kmh.png", "msi_final_heatmap.png",
                 "msi_vs_time.png"):

@@ -27,6 +27,9 @@ from vehicle_fmu.dynamics import (
 from vehicle_fmu.params import VehicleParams
 from vehicle_fmu.seat import seat_acceleration, seat_velocity
 
+#: Compared with stored data and closed forms; CI runs them again on an emulated CPU.
+pytestmark = pytest.mark.numerics
+
 G = 9.81
 OUT = {name: i for i, name in enumerate(OUTPUT_NAMES)}
 ST = {name: i for i, name in enumerate(STATE_NAMES)}
@@ -516,6 +519,7 @@ def test_outputs_obey_newtons_laws_at_every_instant() -> None:
         ("h_rc", 0.6),
     ],
 )
+
 def test_validate_names_the_bad_field(field: str, value: float) -> None:
     bad = VehicleParams(**{field: value})
     with pytest.raises(ValueError, match=f"VehicleParams.{field}"):

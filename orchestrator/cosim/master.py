@@ -14,6 +14,7 @@ On an FMU error or Ctrl-C the rows computed so far are kept in the result, which
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from orchestrator.cosim import connections as conn
 from orchestrator.cosim.fmu_instance import FmuInstance, deferred_interrupt
@@ -173,9 +175,14 @@ class _Progress:
             # disable=None: no bar when stderr is not a terminal (logs, CI).
             self._bar = tqdm(total=round(total_s), unit="s sim", delay=2.0, leave=False,
                              dynamic_ncols=True, disable=None)
+        self._total = total_s
         self._last = 0
 
     def update(self, t: float) -> None:
+        if self._bar is not None and self._bar.disable and self._last == 0 and t >= 1.0:
+            # No bar on a log; it still says that the ride is under way.
+            print(f"co-simulating: 1 of {self._total:g} s of ride done", file=sys.stderr,
+                  flush=True)
         if self._bar is not None and int(t) > self._last:
             self._bar.update(int(t) - self._last)
             self._last = int(t)
@@ -226,7 +233,10 @@ def run_scenario(
     try:
         for role, path in paths.items():
             fmus[role] = FmuInstance(path, role)
-        result = _cosimulate(scenario, fmus, method, progress, wall0, record_inputs)
+        # One BLAS thread, as Dask's workers have (its nanny sets OPENBLAS_NUM_THREADS=1):
+        # the FMUs' small matrix products then round alike in a worker and in this process.
+        with threadpool_limits(limits=1, user_api="blas"):
+            result = _cosimulate(scenario, fmus, method, progress, wall0, record_inputs)
         if scenario.recording is not None:  # docs/recorded.md
             finish(result)
         return result
