@@ -4,39 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from orchestrator import arguments as A
 from orchestrator.errors import SimulationError, UserError
-
-
-def _seconds(flag: str, example: str) -> Callable[[str], float]:
-    """An argparse type: a finite number of seconds > 0 (argparse exits 2 naming the flag)."""
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not (math.isfinite(value) and value > 0.0):
-            raise argparse.ArgumentTypeError(
-                f"{text!r} is not a finite number of seconds > 0; e.g. {flag} {example}")
-        return value
-
-    return parse
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1; e.g. --workers 2")
-    return value
-
 
 RESULT_FILES = ("summary.json", "ride.png", "ride_zoom.png")
 
@@ -96,6 +69,20 @@ def _fmu_dir(args: argparse.Namespace) -> Path:
     return Path(args.fmus) if getattr(args, "fmus", None) else fmu_build.default_fmu_dir()
 
 
+def _role_fmus(args: argparse.Namespace, base_dir: Path | None = None) -> dict[str, Path]:
+    """The FMUs given by role flags (--passenger, --driver, --controller), found (a path, or a
+    bare name in the FMU folder) and checked against their role before any ride."""
+    given = {role: getattr(args, role, None) for role in ("passenger", "driver", "controller")}
+    given = {role: name for role, name in given.items() if name}
+    if not given:
+        return {}
+    from orchestrator.build import fmu_build
+
+    fmu_dir = fmu_build.ensure_fmus(_fmu_dir(args))
+    return {role: A.resolve_role_fmu(name, role, fmu_dir, f"--{role}", base_dir)
+            for role, name in given.items()}
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from orchestrator.cosim.master import run_scenario
     from orchestrator.exports.output_paths import check_output_dir, write_or_rescue
@@ -107,17 +94,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
                if v is not None}
     if args.step and scenario.output_interval < args.step:
         changes["output_interval"] = args.step
-    if args.passenger:
-        changes["passenger_fmu"] = str(Path(args.passenger).resolve())
-    if args.driver:
+    fmus = _role_fmus(args, scenario.base_dir)
+    if "passenger" in fmus:
+        changes["passenger_fmu"] = str(fmus["passenger"])
+    if "driver" in fmus:
         if scenario.route is None:
-            raise UserError("--driver needs a scenario with a [route] table")
+            raise UserError("--driver needs a scenario with a [route] table (docs/routes.md)")
         import dataclasses
 
-        changes["route"] = dataclasses.replace(scenario.route,
-                                               driver_fmu=str(Path(args.driver).resolve()))
-    if args.controller:
-        changes["controller_fmu"] = args.controller
+        changes["route"] = dataclasses.replace(scenario.route, driver_fmu=str(fmus["driver"]))
+    if "controller" in fmus:
+        changes["controller_fmu"] = str(fmus["controller"])
     if changes:
         scenario = scenario.replace(**changes)
     out = Path(args.out) if args.out else Path("out") / scenario.name
@@ -188,11 +175,18 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
 
 
 def _cmd_check_fmu(args: argparse.Namespace) -> int:
+    from orchestrator.cosim.connections import ROLE_PORTS
     from orchestrator.cosim.port_check import check_fmu
 
-    report = check_fmu(Path(args.fmu), args.role)
+    report = check_fmu(args.fmu, args.role)
     print(report.text())
-    return 0 if report.ok else 1
+    if report.ok:
+        return 0
+    fits = [role for role in ROLE_PORTS if role != args.role and check_fmu(args.fmu, role).ok]
+    hint = (f"it fits the role {' and '.join(fits)}" if fits else
+            "it fits no role; docs/fmus.md lists the ports of each")
+    raise UserError(f"{args.fmu} is not a {args.role} FMU ({len(report.problems)} "
+                    f"problem(s) above); {hint}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -204,67 +198,66 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("build", help="build every FMU into fmus/ and validate it")
-    p.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
+    p.add_argument("--out", type=A.out_dir("--out"),
+                   help="output folder (default: fmus/ of the checkout)")
     p.add_argument("--if-stale", action="store_true", help="build only missing or stale FMUs")
     p.set_defaults(func=_cmd_build)
 
     p = sub.add_parser("msi", help="MSI from a recorded head-motion CSV")
-    p.add_argument("csv", help="CSV with time, f_x, f_y, f_z, omega_x, omega_y, omega_z (SI)")
-    p.add_argument("--out", default="out/msi", help="output folder (default out/msi)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("csv", type=A.input_file("head-motion CSV", (".csv",)),
+                   help="CSV with time, f_x, f_y, f_z, omega_x, omega_y, omega_z (SI)")
+    A.add_out(p, "out/msi", "output folder")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd_msi)
 
     p = sub.add_parser("run", help="co-simulate a scenario (TOML) through the three FMUs")
-    p.add_argument("scenario", help="scenario file, e.g. scenarios/case2-2.toml")
-    p.add_argument("--out", help="output folder (default out/<scenario name>)")
-    p.add_argument("--duration", type=_seconds("--duration", "600"),
-                   help="override the ride length (s)")
-    p.add_argument("--step", type=_seconds("--step", "0.05"),
-                   help="override the communication step (s)")
-    p.add_argument("--passenger", help="passenger FMU to use instead of the scenario's")
-    p.add_argument("--driver", help="driver FMU to use instead of the route's (docs/routes.md)")
-    p.add_argument("--controller", help="controller FMU (e.g. ActiveRollController.fmu, in "
-                   "fmus/ or a path; docs/controllers.md)")
+    p.add_argument("scenario", type=A.SCENARIO, help="scenario file, e.g. "
+                   "scenarios/case2-2.toml")
+    A.add_out(p, None, "output folder, out/<scenario name>")
+    A.add_duration(p, "override the ride length")
+    A.add_step(p)
+    p.add_argument("--passenger", type=A.fmu("passenger"),
+                   help="passenger FMU to use instead of the scenario's (in fmus/ or a path)")
+    p.add_argument("--driver", type=A.fmu("driver"),
+                   help="driver FMU to use instead of the route's (docs/routes.md)")
+    p.add_argument("--controller", type=A.fmu("controller"), help="controller FMU (e.g. "
+                   "ActiveRollController.fmu, in fmus/ or a path; docs/controllers.md)")
     p.add_argument("--reference", action="store_true",
                    help="solve the monolithic reference ODE (scipy) instead of the FMUs")
     p.add_argument("--format", choices=("parquet", "csv"), default="parquet",
                    help="time-series file format (default parquet: about 10 times faster "
                    "to write than CSV)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("reproduce", help="reproduce the seed paper's results")
     p.add_argument("what", choices=("table1", "zamzuri", "bond"))
-    p.add_argument("--out", help="output folder (default out/<what>)")
-    p.add_argument("--duration", type=_seconds("--duration", "600"),
-                   help="shorten the rides (s)")
-    p.add_argument("--step", type=_seconds("--step", "0.05"),
-                   help="override the communication step (s)")
-    p.add_argument("--workers", type=_positive_int,
-                   help="worker processes (default: one per core)")
-    p.add_argument("--scheduler", help="Dask scheduler address for table1 (default: local)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    A.add_out(p, None, "output folder, out/<what>")
+    A.add_duration(p, "shorten the rides")
+    A.add_step(p)
+    A.add_engine(p, "worker processes for table1 (default: one per core)")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("convergence", help="co-simulation error against the monolithic "
                        "reference over communication steps")
-    p.add_argument("scenario")
-    p.add_argument("--duration", type=_seconds("--duration", "60"), default=60.0,
-                   help="ride length (s, default 60)")
-    p.add_argument("--steps", type=_seconds("--steps", "0.01 0.05"), nargs="+",
+    p.add_argument("scenario", type=A.SCENARIO)
+    A.add_duration(p, "ride length", default=60.0)
+    p.add_argument("--steps", type=A.seconds("--steps", "0.01 0.05"), nargs="+",
                    help="steps to try (s)")
-    p.add_argument("--out", help="output folder (default out/convergence_<name>)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    A.add_out(p, None, "output folder, out/convergence_<name>")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd_convergence)
 
     p = sub.add_parser("check-fmu", help="check an FMU against the port contract of a role")
-    p.add_argument("fmu")
+    p.add_argument("fmu", type=A.input_file("FMU", (".fmu",)))
     p.add_argument("--role", required=True, choices=("vehicle", "passenger", "svc", "driver",
                                                      "controller"))
     p.set_defaults(func=_cmd_check_fmu)
 
     for register in _EXTRA_COMMANDS:
         register(sub)
+    A.audit(parser)
     return parser
 
 
@@ -287,8 +280,8 @@ def _register_container(sub: argparse._SubParsersAction) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from orchestrator.studies.sweep import run_sweep
 
-    run = run_sweep(args.sweep, Path(args.out) if args.out else None, args.scheduler,
-                    args.workers, Path(args.fmus) if args.fmus else None)
+    run = run_sweep(args.sweep, args.out, args.scheduler, args.workers, args.fmus,
+                    yes=args.yes)
     counts = run.table["status"].value_counts().to_dict()
     print(f"{len(run.table)} rides: {run.ran} run now, {run.skipped} already done; "
           f"status {counts}; {run.wall_time_s:.1f} s")
@@ -307,16 +300,17 @@ def _cmd_sweep_report(args: argparse.Namespace) -> int:
 def _register_sweep(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="run a sweep file (grid, sampled or sensitivity design) "
                        "on Dask; resumes what is missing in --out")
-    p.add_argument("sweep", help="sweep file (TOML), see docs/sweeps.md")
-    p.add_argument("--out", help="results folder (default out/sweep_<file name>)")
-    p.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. "
-                   "tcp://HOST:8786 (default: a local cluster)")
-    p.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("sweep", type=A.input_file("sweep file", (".toml",)),
+                   help="sweep file (TOML), see docs/sweeps.md")
+    A.add_out(p, None, "results folder, out/sweep_<file name>")
+    A.add_engine(p, "local worker processes (default: one per core)")
+    p.add_argument("--yes", action="store_true", help="run a design of more than 2000 rides "
+                   "(refused without it)")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd_sweep)
     p = sub.add_parser("sweep-report", help="sweep.csv, plots and sensitivity indices of a "
                        "sweep folder")
-    p.add_argument("dir", help="the --out folder of `mscosim sweep`")
+    p.add_argument("dir", type=A.input_dir("sweep"), help="the --out folder of `mscosim sweep`")
     p.set_defaults(func=_cmd_sweep_report)
 
 

@@ -87,7 +87,11 @@ def read_csv(path: Path, smooth: float = 0.0, ds: float = DEFAULT_DS) -> CentreL
     path = Path(path)
     if not path.is_file():
         raise RouteError(f"route file {path} does not exist")
-    df = pd.read_csv(path)
+    try:
+        df = pd.read_csv(path)
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise RouteError(f"{path}: not a CSV table of x and y (m) ({type(exc).__name__}: "
+                         f"{str(exc).strip() or 'no data'})") from None
     cols = {str(c).split("[")[0].strip().lower(): c for c in df.columns}
     if "x" not in cols or "y" not in cols:
         raise RouteError(f"{path}: needs columns x and y (m), found "

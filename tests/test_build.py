@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -13,6 +14,8 @@ import pytest
 from fmpy import read_model_description
 
 from orchestrator.build import fmu_build
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def shipped(fmu_dir: Path) -> list[Path]:
@@ -40,9 +43,14 @@ def test_every_variable_has_a_unit_and_a_description_and_parameters_are_fixed(fm
 
 
 def test_build_is_deterministic(tmp_path):
-    spec = fmu_build.spec_for("SVC")
-    a = fmu_build.build_fmu(spec, tmp_path / "a").read_bytes()
-    b = fmu_build.build_fmu(spec, tmp_path / "b").read_bytes()
+    """Two builds in two fresh processes, seconds apart and with other hash seeds, give the
+    same bytes: no time stamp, set order or path leaks into the archive."""
+    script = ("import sys; from pathlib import Path; from orchestrator.build import fmu_build; "
+              "fmu_build.build_fmu(fmu_build.spec_for('SVC'), Path(sys.argv[1]))")
+    for folder, seed in (("a", "1"), ("b", "2")):
+        subprocess.run([sys.executable, "-c", script, str(tmp_path / folder)], cwd=ROOT,
+                       check=True, timeout=300, env={**os.environ, "PYTHONHASHSEED": seed})
+    a, b = ((tmp_path / f / "SVC.fmu").read_bytes() for f in "ab")
     assert a == b
 
 

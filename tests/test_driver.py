@@ -188,7 +188,7 @@ def test_cli_runs_a_route_and_swaps_the_driver(tmp_path, fmu_dir, capsys):
     # The flag takes effect: a vehicle FMU offered as the driver is refused with the report.
     assert main(["run", scenario, "--driver", str(fmu_dir / "Vehicle.fmu"),
                  "--out", str(tmp_path / "bad")]) == 2
-    assert "cannot be the driver FMU" in capsys.readouterr().err
+    assert "is not a driver FMU" in capsys.readouterr().err
     assert main(["run", str(ROOT / "scenarios" / "case2-2.toml"), "--driver", str(mine)]) == 2
 
 

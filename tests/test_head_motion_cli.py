@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -70,7 +71,7 @@ def test_bad_recordings_are_refused_by_row_or_column(tmp_path, capsys, case, mes
     csv = write_record(tmp_path / "bad.csv", duration=1.0, headers=headers, mutate=mutate)
     assert main(["msi", str(csv), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert pytest.importorskip("re").search(message, err), err
+    assert re.search(message, err), err
     assert "Traceback" not in err
 
 

@@ -17,7 +17,7 @@ from orchestrator.build.fmu_build import _stage, _staged_names, spec_for
 
 ROOT = Path(__file__).resolve().parent.parent
 
-numba = pytest.importorskip("numba")
+
 #: The cache tests compile, even in a suite run with NUMBA_DISABLE_JIT=1.
 _COMPILED = {"NUMBA_DISABLE_JIT": "0"}
 

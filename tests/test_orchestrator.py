@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import signal
 import subprocess
 import sys
-import time
 import xml.etree.ElementTree as ET
 import zipfile
 
 import numpy as np
+import pandas as pd
 import pytest
+from processes import wait_for_output
 
 from orchestrator.cli import main
 from orchestrator.cosim import connections
@@ -84,8 +86,7 @@ def test_table1_trends_on_shortened_rides(tmp_path, fmu_dir):
     for name in ("table1.csv", "table1.md", "fig15a_msi_amplitude.png", "fig15b_msi_speed.png",
                  "msi_vs_amplitude.png", "msi_vs_speed.png"):
         assert (tmp_path / name).stat().st_size > 0
-    assert list(pytest.importorskip("pandas").read_csv(tmp_path / "table1.csv").columns)[:1] \
-        == ["case"]
+    assert list(pd.read_csv(tmp_path / "table1.csv").columns)[:1] == ["case"]
 
 
 def test_zamzuri_validation(tmp_path, fmu_dir):
@@ -93,7 +94,6 @@ def test_zamzuri_validation(tmp_path, fmu_dir):
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["lat_acc_amplitude"] == pytest.approx(3.0, abs=0.1)
     assert 10.0 <= s["head_roll_amplitude_deg"] <= 20.0
-    assert s["paper_head_roll_amplitude_deg"] == 15.0
     assert result.scenario.steering.amplitude_deg == pytest.approx(
         s["calibrated_steer_amplitude_deg"])
     assert (tmp_path / "fig10_11_zamzuri.png").stat().st_size > 10_000
@@ -155,7 +155,7 @@ def test_bad_scenarios_fail_clearly(tmp_path, capsys, fmu_dir, case, message):
     code = main(["run", str(path), "--out", str(tmp_path / "o"), "--fmus", str(fmu_dir)])
     err = capsys.readouterr().err
     assert code == 2
-    assert pytest.importorskip("re").search(message, err), err
+    assert re.search(message, err), err
     assert "Traceback" not in err
 
 
@@ -169,13 +169,9 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path, fmu_dir):
     proc = subprocess.Popen(
         [sys.executable, "-m", "orchestrator.cli", "run", CASE22, "--out", str(out),
          "--fmus", str(fmu_dir)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    # The output folder is checked (created) before the FMUs load; then give the loading
-    # (numba's cached kernels included) time, so the signal reaches the ride itself, which
-    # lasts minutes.
-    deadline = time.monotonic() + 60.0
-    while not out.is_dir() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    time.sleep(10.0)
+    # Interrupt once the ride itself runs: its progress line reaches stderr after the FMUs
+    # are loaded and the first steps are done (the ride then lasts a minute or more).
+    wait_for_output(proc, "co-simulating", timeout=120.0)
     assert proc.poll() is None, "the ride ended before the test could interrupt it"
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)

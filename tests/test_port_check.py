@@ -10,8 +10,10 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from fmpy import read_model_description
 
 from orchestrator.cli import main as cli_main
+from orchestrator.cosim.connections import ROLE_PORTS
 from orchestrator.cosim.master import run_scenario
 from orchestrator.cosim.port_check import check_fmu, check_role
 from orchestrator.errors import UserError
@@ -128,8 +130,12 @@ def test_the_vehicle_offers_the_fore_aft_and_pitch_outputs(fmu_dir, tmp_path):
 
 def test_an_fmu_of_another_role_is_reported_with_every_missing_port(fmu_dir):
     report = check_fmu(fmu_dir / "SVC.fmu", "passenger")
-    missing = [p for p in report.problems if p.startswith("missing")]
-    assert len(missing) == 25, report.text()
+    missing = {p.split("'")[1] for p in report.problems if p.startswith("missing")}
+    # Read independently of the checker: the passenger's ports the SVC's description lacks.
+    declared = {v.name for v in read_model_description(str(fmu_dir / "SVC.fmu")).modelVariables}
+    expected = {name for name, _, _ in ROLE_PORTS["passenger"]} - declared
+    assert {"seat_ay", "roll", "head_fy", "head_wx", "seat_force_z"} <= expected
+    assert missing == expected, report.text()
 
 
 def test_a_plain_pythonfmu_build_lacks_units_and_is_refused(tmp_path, fmu_dir):
@@ -140,7 +146,10 @@ def test_a_plain_pythonfmu_build_lacks_units_and_is_refused(tmp_path, fmu_dir):
     path = tmp_path / "PassengerExample.fmu"
     assert path.is_file(), (out.stdout, out.stderr)
     report = check_fmu(path, "passenger")
-    assert len(report.problems) == 25, report.text()
+    # One problem per port of the role: each lacks its unit (a String parameter has none).
+    expected = {f"{name!r} has unit 'none', the role needs {unit!r}"
+                for name, _, unit in ROLE_PORTS["passenger"]}
+    assert set(report.problems) == expected, report.text()
     assert "'head_fy' has unit 'none', the role needs 'm/s2'" in report.problems
     assert "'pitch_acc' has unit 'none', the role needs 'rad/s2'" in report.problems
     scenario = load(ROOT / "scenarios" / "case2-2.toml").replace(

@@ -41,8 +41,9 @@ def test_straight_braking_stops_at_the_kinematic_distance_and_stays_stopped() ->
             stopped_at = x[ST["x"]]
     speed, a, tau = p.initial_speed, 6.0, p.tau_ax
     expected = speed**2 / (2 * a) + speed * tau - a * tau**2 / 2
-    assert stopped_at == pytest.approx(expected, rel=0.02)
-    assert stopped_at == pytest.approx(expected, rel=1e-4)  # what the model actually achieves
+    # The closed form assumes the lag's exponential as a linear ramp over tau; the model
+    # integrates the exponential, 1e-4 apart here (h = 1 ms).
+    assert stopped_at == pytest.approx(expected, rel=1e-4)
     assert t == pytest.approx(speed / a + tau, abs=0.01)
     # Braking on: it stays where it stopped, speed exactly 0, nothing oscillates.
     x = drive(model, u, 10.0, 0.05, x)

@@ -274,6 +274,14 @@ class VehicleParams:
                 raise ValueError(
                     f"VehicleParams.{name} = {value!r}: must be >= 0 ({_NON_NEGATIVE[name]})"
                 )
+        for name, (lo, hi, what) in _PLAUSIBLE.items():
+            value = getattr(self, name)
+            if not lo <= value <= hi:
+                raise ValueError(f"VehicleParams.{name} = {value!r} is outside {lo:g} to {hi:g} "
+                                 f"({what}); no road vehicle has it: check the unit")
+        if not 1.0 <= self.a + self.b <= 6.0:
+            raise ValueError(f"VehicleParams.a + b = {self.a + self.b!r} m is not a wheelbase "
+                             "(1 to 6 m, a city car to a long van); check a and b")
         if self.m_sprung > self.m_total:
             raise ValueError(
                 f"VehicleParams.m_sprung = {self.m_sprung!r} exceeds m_total = {self.m_total!r}: "
@@ -319,6 +327,20 @@ class VehicleParams:
         """Return a validated copy with ``changes`` applied (``dataclasses.replace``)."""
         return dataclasses.replace(self, **changes).validate()
 
+
+#: Ranges outside which a value describes no road vehicle (a typo or a unit mistake: km/h for
+#: m/s, g for m/s^2, mm for m). Generous: a microcar to a heavy van, ice to racing slicks.
+_PLAUSIBLE: dict[str, tuple[float, float, str]] = {
+    "m_total": (200.0, 10_000.0, "total mass in kg, a microcar to a heavy van"),
+    "initial_speed": (0.0, 100.0, "start speed in m/s, 360 km/h at most"),
+    "mu": (0.02, 2.0, "road friction: ice about 0.1, dry asphalt 0.9, racing slicks 1.8"),
+    "track": (0.8, 3.0, "track width in m"),
+    "h_cg": (0.1, 2.5, "centre of gravity height in m"),
+    "wheel_radius": (0.15, 0.8, "wheel radius in m"),
+    "gravity": (9.7, 9.9, "gravity in m/s^2 on the Earth's surface, 9.78 to 9.83"),
+    "air_density": (0.5, 1.5, "air density in kg/m^3, sea level 1.2"),
+    "drive_power": (1.0, 2.0e6, "drive power at the wheels in W"),
+}
 
 # Fields that must be strictly positive, with the hint printed on failure.
 _POSITIVE: dict[str, str] = {

@@ -18,6 +18,7 @@ import pandas as pd
 
 from orchestrator.cosim.fmu_instance import FmuInstance, deferred_interrupt
 from orchestrator.errors import SimulationError, UserError
+from orchestrator.inputs.text_files import read_csv
 
 SVC_INPUTS = ("f_x", "f_y", "f_z", "omega_x", "omega_y", "omega_z")
 _SI = {
@@ -36,12 +37,7 @@ _HEADER = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:[\[(]\s*([^\])]*)\s*[\])])?\s*$")
 def read_head_motion(path: Path) -> pd.DataFrame:
     """Read and check a head-motion CSV; returns columns ``time`` and :data:`SVC_INPUTS`."""
     path = Path(path)
-    if not path.is_file():
-        raise UserError(f"head-motion file {path} does not exist")
-    try:
-        raw = pd.read_csv(path)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: not a readable CSV ({exc})") from None
+    raw = read_csv(path, "head-motion file")
     columns = {}
     for header in raw.columns:
         match = _HEADER.match(str(header))

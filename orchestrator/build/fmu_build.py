@@ -28,7 +28,7 @@ import tempfile
 import uuid
 import xml.etree.ElementTree as ET
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -302,6 +302,21 @@ def write_archive(path: Path, entries: dict[str, bytes]) -> Path:
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
             zf.writestr(info, entries[name])
+    return path
+
+
+def write_archive_atomically(path: Path, entries: dict[str, bytes],
+                             check: Callable[[Path], object] | None = None) -> Path:
+    """:func:`write_archive` into ``path.part``, ``check`` it, then rename it to ``path``:
+    a failed write or check leaves neither a half archive nor the part file behind."""
+    part = path.with_name(path.name + ".part")
+    try:
+        write_archive(part, entries)
+        if check is not None:
+            check(part)
+        part.replace(path)
+    finally:
+        part.unlink(missing_ok=True)
     return path
 
 

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from orchestrator import arguments as A
 from orchestrator.exports.system import ExportSystem, build_system, parameter_rows
 from orchestrator.inputs.scenario import Scenario
 
@@ -200,14 +201,12 @@ def _repack(src: Path, dst: Path) -> None:
     """Copy the archive sorted, with fixed dates, and without the stray ``Container.zip``
     that ``create_container_fmu`` (FMPy 0.3.32) zips into the FMU (it builds the archive
     inside the folder it archives)."""
-    from orchestrator.build.fmu_build import write_archive
+    from orchestrator.build.fmu_build import write_archive_atomically
 
     with zipfile.ZipFile(src) as zin:
         entries = {i.filename: zin.read(i) for i in zin.infolist()
                    if not i.is_dir() and i.filename != "Container.zip"}
-    part = dst.with_name(dst.name + ".part")
-    write_archive(part, entries)
-    part.replace(dst)
+    write_archive_atomically(dst, entries)
 
 
 def steer_signal(scenario: Scenario, step: float | None = None, lead: float = 0.0
@@ -243,6 +242,7 @@ def simulate(path: Path, scenario: Scenario, step: float | None = None, lead: fl
 # -- command line ---------------------------------------------------------------------------
 
 def _cmd_container(args: argparse.Namespace) -> int:
+    from orchestrator.exports.output_paths import check_output_file
     from orchestrator.inputs.scenario import load
     from orchestrator.studies.reproduce import scenario_path
 
@@ -250,7 +250,8 @@ def _cmd_container(args: argparse.Namespace) -> int:
     if args.step:
         scenario = scenario.replace(step=args.step,
                                     output_interval=max(args.step, scenario.output_interval))
-    out = build_container(scenario, Path(args.out), Path(args.fmus) if args.fmus else None,
+    check_output_file(args.out, "-o")
+    out = build_container(scenario, args.out, args.fmus,
                           open_inputs=args.open_inputs)
     from fmpy.validation import validate_fmu
 
@@ -264,11 +265,12 @@ def _cmd_container(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("container", help="combine the three FMUs into one container FMU")
-    p.add_argument("scenario", nargs="?",
+    p.add_argument("scenario", nargs="?", type=A.SCENARIO,
                    help="scenario whose parameters become the start values (default CASE2-2)")
-    p.add_argument("-o", "--out", required=True, help="FMU to write, e.g. MotionSickness.fmu")
-    p.add_argument("--step", type=float, help="internal step (s, default the scenario's)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("-o", "--out", required=True, type=A.out_file("-o", ".fmu"),
+                   help="FMU to write, e.g. MotionSickness.fmu")
+    A.add_step(p, "internal step (default the scenario's)")
+    A.add_fmus(p)
     p.add_argument("--open-inputs", action="store_true",
                    help="expose steer as an input for the host to drive, instead of the "
                         "command source inside the container")

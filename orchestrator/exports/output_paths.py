@@ -86,3 +86,13 @@ def write_or_rescue(write: Callable[[Path], list[Path]], out: Path, flag: str,
                         f"fallback folder ({exc}); nothing was saved") from None
     raise UserError(f"could not write the results to {flag} {out} ({first}); they were saved "
                     f"to {fallback} instead ({len(paths)} files)")
+
+
+def check_output_file(path: Path, flag: str) -> Path:
+    """Prove that the file ``path`` can be written (its folder created, a probe written there)
+    before the work that makes it; UserError naming ``flag`` and the fix otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{flag} {path} is a folder; give a file name")
+    check_output_dir(path.parent if str(path.parent) else Path("."), flag)
+    return path

@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from orchestrator import arguments as A
 from orchestrator.errors import UserError
 from orchestrator.exports.system import SYSTEM_OUTPUTS, ExportSystem, build_system, parameter_rows
 from orchestrator.inputs.scenario import Scenario
@@ -172,15 +173,7 @@ def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
         entries[f"resources/{system.file_name(role)}"] = system.payload[role]
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    part = out.with_name(out.name + ".part")
-    fmu_build.write_archive(part, entries)
-    try:
-        validate_ssp(part)
-    except Exception:
-        part.unlink(missing_ok=True)
-        raise
-    part.replace(out)
-    return out
+    return fmu_build.write_archive_atomically(out, entries, validate_ssp)
 
 
 def validate_ssp(path: Path) -> None:
@@ -244,12 +237,14 @@ def simulate(path: Path, scenario: Scenario, step: float, stop_time: float | Non
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
     from fmpy.ssp.ssd import find_components, read_ssd
 
+    from orchestrator.exports.output_paths import check_output_file
     from orchestrator.inputs.scenario import load
 
     scenario = load(args.scenario)
     if args.duration:
         scenario = scenario.replace(duration=args.duration)
-    out = export_ssp(scenario, Path(args.out), Path(args.fmus) if args.fmus else None,
+    check_output_file(args.out, "-o")
+    out = export_ssp(scenario, args.out, args.fmus,
                      open_inputs=args.open_inputs)
     names = [c.name for c in find_components(read_ssd(str(out), validate=False).system)]
     how = (f"open input steer (rad), the steering in {STEER_CSV}" if args.open_inputs
@@ -263,10 +258,12 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive (.ssp)")
-    p.add_argument("scenario", help="scenario file, e.g. scenarios/case2-2.toml")
-    p.add_argument("-o", "--out", required=True, help="archive to write, e.g. system.ssp")
-    p.add_argument("--duration", type=float, help="override the ride length (s)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("scenario", type=A.SCENARIO, help="scenario file, e.g. "
+                   "scenarios/case2-2.toml")
+    p.add_argument("-o", "--out", required=True, type=A.out_file("-o", ".ssp"),
+                   help="archive to write, e.g. system.ssp")
+    A.add_duration(p, "override the ride length")
+    A.add_fmus(p)
     p.add_argument("--open-inputs", action="store_true",
                    help="leave steer as an input of the system for the host to drive, "
                         "instead of the command source inside the archive")

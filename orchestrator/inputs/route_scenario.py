@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.errors import UserError
+from orchestrator.inputs.text_files import read_text
 
 SOURCES = ("segments", "csv", "gpx", "xodr")
 SPEEDS = ("comfort", "constant", "recorded", "table")
@@ -102,6 +103,7 @@ def read_line(table: Mapping[str, Any], source: str, base: Path | None):
                 raise _err(source, "segments", "must be a list of {type, length, ...} tables")
             return readers.read_segments(table["segments"], ds), None
         path = _path(source, base, table.get("file"))
+        read_text(path, "route file", empty_ok=False)  # folder, binary, not UTF-8, empty
         if kind == "csv":
             return readers.read_csv(path, _num(source, "smooth_m", table.get("smooth_m", 0.0),
                                                positive=False), ds), None
@@ -120,9 +122,9 @@ def read_speed_table(path: Path) -> tuple[str, np.ndarray, np.ndarray]:
     and a speed [km/h] or speed [m/s] column."""
     import pandas as pd
 
-    if not path.is_file():
-        raise UserError(f"speed table {path} does not exist")
-    df = pd.read_csv(path)
+    from orchestrator.inputs.text_files import read_csv
+
+    df = read_csv(path, "speed table")
     cols = {str(c).split("[")[0].strip().lower(): str(c) for c in df.columns}
     axis = "distance" if "distance" in cols else "time" if "time" in cols else None
     if axis is None or "speed" not in cols:
@@ -169,6 +171,11 @@ def speed_profile(table: Mapping[str, Any], line, recorded, source: str, base: P
                      ("end_speed_kmh", "end_speed")):
         if key in table:
             kwargs[arg] = _num(source, key, table[key], positive=key != "end_speed_kmh") / 3.6
+    top = kwargs.get("max_speed")
+    for arg, key in (("start_speed", "start_speed_kmh"), ("end_speed", "end_speed_kmh")):
+        if top is not None and kwargs.get(arg, 0.0) > top:
+            raise _err(source, key, f"= {kwargs[arg] * 3.6:g} km/h is above max_speed_kmh = "
+                       f"{top * 3.6:g} km/h; lower it or raise max_speed_kmh")
     stops = table.get("stops_m", [])
     if not isinstance(stops, list):
         raise _err(source, "stops_m", "must be a list of stations (m)")

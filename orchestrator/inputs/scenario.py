@@ -287,6 +287,12 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
     return check(Scenario(**kwargs))
 
 
+#: Fewest communication steps per period of a sine steering input: the host holds the input
+#: piecewise linear between steps, which with 10 steps a period loses at most
+#: 1 - cos(pi / 10) = 4.9 % of its amplitude; fewer would change the ride, not just its accuracy.
+SAMPLES_PER_PERIOD = 10
+
+
 def check(s: Scenario) -> Scenario:
     """Cross-field checks: ranges that depend on each other, parameter names and values."""
     src = s.source
@@ -326,9 +332,21 @@ def check(s: Scenario) -> Scenario:
         SVCParams(**s.svc_parameters()).validate()
     except ValueError as exc:
         raise UserError(f"{src or 'scenario'}: [svc] {exc}") from None
+    if s.route is not None and s.duration > s.route.travel_time + s.step:
+        raise UserError(f"{_where(src, 'duration')} = {s.duration:g} s is longer than the "
+                        f"route: its speed policy drives it in {s.route.travel_time:.1f} s, "
+                        "and past its end the car would leave the road. Give a duration up "
+                        "to that, or leave it out (it defaults to the travel time)")
     st = s.steering
     if st.kind == "sine" and st.frequency_hz <= 0:
         raise UserError(f"{_where(src, 'steering.frequency_hz')} must be > 0 for a sine")
+    if st.kind in ("sine", "lat_acc_sine") and st.frequency_hz > 0 and s.route is None \
+            and s.recording is None and s.step > 1.0 / (SAMPLES_PER_PERIOD * st.frequency_hz):
+        raise UserError(
+            f"{_where(src, 'step')} = {s.step:g} s is too long for the {st.frequency_hz:g} Hz "
+            f"steering: it needs {SAMPLES_PER_PERIOD} steps a period (step <= "
+            f"{1.0 / (SAMPLES_PER_PERIOD * st.frequency_hz):.3g} s); at the Nyquist step "
+            "1/(2f) the host would sample the sine at its zeros")
     if st.kind == "lat_acc_sine" and (st.target_lat_acc <= 0 or st.frequency_hz <= 0):
         raise UserError(f"{_where(src, '[steering]')}: lat_acc_sine needs target_lat_acc > 0 "
                         "(m/s^2) and frequency_hz > 0")
@@ -355,10 +373,11 @@ def check(s: Scenario) -> Scenario:
 
 def read_toml(path: Path, what: str) -> dict[str, Any]:
     """The parsed TOML file ``path``; a missing file or bad TOML is a UserError naming it."""
-    if not path.is_file():
-        raise UserError(f"{what} {path} does not exist")
+    from orchestrator.inputs.text_files import read_text
+
+    text = read_text(path, what)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{path}: not valid TOML ({exc})") from None
 
@@ -382,9 +401,9 @@ def read_steering_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(time s, steer rad) from a CSV with columns time and steer (deg, or [rad])."""
     import pandas as pd
 
-    if not path.is_file():
-        raise UserError(f"steering table {path} does not exist")
-    df = pd.read_csv(path, comment="#")
+    from orchestrator.inputs.text_files import read_csv
+
+    df = read_csv(path, "steering table", comment="#")
     cols = {str(c).split("[")[0].strip(): c for c in df.columns}
     if "time" not in cols or "steer" not in cols:
         raise UserError(f"{path}: needs columns time (s) and steer (deg; or 'steer [rad]'), "

@@ -162,10 +162,9 @@ def read_speed_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """
     import pandas as pd
 
-    if not path.is_file():
-        raise UserError(f"speed table {path} does not exist; give its path relative to the "
-                        "scenario file")
-    df = pd.read_csv(path, comment="#")
+    from orchestrator.inputs.text_files import read_csv
+
+    df = read_csv(path, "speed table", comment="#")
     cols = {str(c).split("[")[0].strip(): str(c) for c in df.columns}
     if "time" not in cols or "speed" not in cols:
         raise UserError(f"{path}: needs columns 'time [s]' and 'speed [km/h]' (or "

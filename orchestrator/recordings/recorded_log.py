@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from orchestrator.errors import UserError
+from orchestrator.inputs.text_files import read_csv
 
 LOG = logging.getLogger("mscosim.recording")
 
@@ -135,10 +136,7 @@ def _numbers(raw: pd.DataFrame, path: Path, lines: list[int], column: str) -> np
 
 
 def _read(path: Path, fmt: LogFormat) -> RecordedLog:
-    try:
-        raw = pd.read_csv(path, comment="#", dtype=str, keep_default_na=False)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: not a readable CSV ({exc})") from None
+    raw = read_csv(path, "recording file", comment="#", dtype=str, keep_default_na=False)
     raw.columns = [str(c).strip() for c in raw.columns]
     wanted = [("time", fmt.time), *fmt.columns]
     missing = [f"{name!r} ([recording{'' if ch == 'time' else '.columns'}] {ch} = {name!r})"

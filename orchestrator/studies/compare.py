@@ -12,6 +12,8 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from orchestrator import arguments as A
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -96,11 +98,9 @@ def _cmd(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="run scenarios and put their rides side by side "
                        "(table and MSI plot)")
-    p.add_argument("scenarios", nargs="+", help="scenario files (TOML)")
-    p.add_argument("--duration", type=float, help="shorten every ride (s)")
-    p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
-    p.add_argument("--workers", type=int, help="local Dask workers (default: one per ride, "
-                   "at most one per core)")
-    p.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:8786")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("scenarios", nargs="+", type=A.SCENARIO, help="scenario files (TOML)")
+    A.add_duration(p, "shorten every ride")
+    A.add_out(p, "out/compare", "output folder")
+    A.add_engine(p, "local Dask workers (default: one per ride, at most one per core)")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from orchestrator import arguments as A
 from orchestrator.errors import UserError
 
 _CONSTRAINT = re.compile(r"^\s*([A-Za-z_][\w]*)\s*(<=|>=)\s*([-+0-9.eE]+)\s*$")
@@ -210,15 +211,16 @@ def _report(study: Any, base: Any, fixed: dict[str, float], fmu_dir: Path, objec
 def _cmd(args: argparse.Namespace) -> int:
     from orchestrator.build import fmu_build
     from orchestrator.cli import _fmu_dir
-    from orchestrator.cosim.master import resolve_fmu
+    from orchestrator.exports.output_paths import check_output_dir
     from orchestrator.inputs.scenario import load
 
     scenario = load(args.scenario)
     if args.duration:
         scenario = scenario.replace(duration=args.duration)
     fmu_dir = fmu_build.ensure_fmus(_fmu_dir(args))
-    controller = resolve_fmu(args.controller, fmu_dir, scenario.base_dir).resolve()
-    out = Path(args.out) if args.out else Path("out") / f"optimize_{scenario.name}"
+    controller = A.resolve_role_fmu(args.controller, "controller", fmu_dir, "--controller",
+                                    scenario.base_dir)
+    out = check_output_dir(args.out or Path("out") / f"optimize_{scenario.name}", "--out")
     report = optimize(scenario, controller, fmu_dir, parse_vary(args.vary), args.objective,
                       parse_constraints(args.constraint), args.trials, out, args.seed,
                       args.workers, args.scheduler)
@@ -230,17 +232,19 @@ def _cmd(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("optimize", help="tune a controller's parameters (optuna TPE)")
-    p.add_argument("scenario")
-    p.add_argument("--controller", required=True, help="controller FMU")
+    p.add_argument("scenario", type=A.SCENARIO)
+    p.add_argument("--controller", required=True, type=A.fmu("controller"),
+                   help="controller FMU (in fmus/ or a path)")
     p.add_argument("--vary", action="append", default=[], help="NAME=LO:HI (repeatable)")
     p.add_argument("--objective", default="msi_final", help="summary.json key to minimise")
     p.add_argument("--constraint", action="append", default=[],
                    help='"KEY<=VALUE" or "KEY>=VALUE" on summary.json keys (repeatable)')
-    p.add_argument("--trials", type=int, default=30, help="trials in total (default 30)")
-    p.add_argument("--seed", type=int, default=0, help="TPE seed (default 0)")
-    p.add_argument("--duration", type=float, help="shorten the ride (s)")
-    p.add_argument("--workers", type=int, help="local Dask workers (default: one per core)")
-    p.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:8786")
-    p.add_argument("--out", help="study folder (default out/optimize_<name>)")
-    p.add_argument("--fmus", help="folder of the FMUs (default: fmus/, built when stale)")
+    p.add_argument("--trials", type=A.count("--trials", "30"), default=30,
+                   help="trials in total (default 30)")
+    p.add_argument("--seed", type=A.count("--seed", "0", minimum=0), default=0,
+                   help="TPE seed (default 0)")
+    A.add_duration(p, "shorten the ride")
+    A.add_engine(p, "local Dask workers (default: one per core)")
+    A.add_out(p, None, "study folder, out/optimize_<name>")
+    A.add_fmus(p)
     p.set_defaults(func=_cmd)

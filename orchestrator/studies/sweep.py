@@ -14,6 +14,8 @@ from typing import Any
 
 import pandas as pd
 
+from orchestrator.errors import UserError
+from orchestrator.exports.output_paths import check_output_dir
 from orchestrator.studies import sensitivity, sweep_results
 from orchestrator.studies.sweep_engine import (
     OK,
@@ -23,7 +25,14 @@ from orchestrator.studies.sweep_engine import (
     fmu_files,
     local_versions,
 )
-from orchestrator.studies.sweep_spec import Ride, SweepSpec, read_sweep, resolve, ride_key
+from orchestrator.studies.sweep_spec import (
+    Ride,
+    SweepSpec,
+    planned_rides,
+    read_sweep,
+    resolve,
+    ride_key,
+)
 
 
 @dataclass
@@ -68,10 +77,25 @@ def design_record(spec: SweepSpec, rides: list[Ride], tasks: list[RideTask]) -> 
                        "unit": list(r.unit)} for r, t in zip(rides, tasks)]}
 
 
+#: A design with more rides than this runs only with ``--yes`` (``yes=True``): at ~20 s per
+#: 2-hour ride, 2000 rides keep two workers busy for about six hours.
+LARGE_SWEEP = 2000
+
+
+def _check_same_sweep(out: Path, path: Path) -> None:
+    """A results folder belongs to the sweep file that made it."""
+    if not (out / "design.json").is_file():
+        return
+    owner = sweep_results.read_design(out)["sweep"]
+    if Path(owner) != path.resolve():
+        raise UserError(f"--out {out} holds the sweep of {owner}; give another --out for "
+                        f"{path} (or remove the folder to start it over)")
+
+
 def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None = None,
               workers: int | None = None, fmu_dir: Path | None = None,
               say: Callable[[str], None] = _say, engine: Engine | None = None,
-              report: bool = True) -> SweepRun:
+              report: bool = True, yes: bool = False) -> SweepRun:
     """Run what is missing or failed in ``out``, then write sweep.csv, plots and indices
     (on ``engine`` if given, else on a new one that is closed at the end)."""
     from orchestrator.build.fmu_build import ensure_fmus
@@ -79,9 +103,15 @@ def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None =
     wall0 = time.perf_counter()
     spec = read_sweep(path)
     fmu_dir = ensure_fmus(fmu_dir)
-    rides, tasks, files = plan(spec, fmu_dir)
+    n = planned_rides(spec)
+    say(f"{spec.path.name}: {n} rides planned ({spec.design.kind} design)")
+    if n > LARGE_SWEEP and not yes:
+        raise UserError(f"{spec.path}: the design has {n} rides, more than {LARGE_SWEEP}; add "
+                        "--yes to run them all, or make the design smaller")
     out = Path(out) if out else Path("out") / f"sweep_{spec.path.stem}"
-    out.mkdir(parents=True, exist_ok=True)
+    _check_same_sweep(out, spec.path)
+    rides, tasks, files = plan(spec, fmu_dir)  # every ride checked before the folder is made
+    check_output_dir(out, "--out")
     design = design_record(spec, rides, tasks)
     sweep_results.write_design(out, design)
     done = sweep_results.done_keys(out)
@@ -94,6 +124,7 @@ def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None =
     counts = {"done": 0, "failed": 0, "said": 0.0}
 
     def on_batch(batch: list[RideOutcome]) -> None:
+        metric_problem = _metric_problem(spec, batch)
         for o in batch:
             if o.series is not None and o.status == OK:
                 sweep_results.write_series(out, o.key, o.series)
@@ -107,6 +138,8 @@ def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None =
         if time.monotonic() - counts["said"] > 2.0 or counts["done"] == len(todo):
             counts["said"] = time.monotonic()
             say(f"  {counts['done']}/{len(todo)} rides finished, {counts['failed']} failed")
+        if metric_problem:
+            raise UserError(metric_problem)
 
     try:
         if todo:
@@ -129,10 +162,23 @@ def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None =
                     plots, indices)
 
 
+def _metric_problem(spec: SweepSpec, batch: list[RideOutcome]) -> str | None:
+    """Why design.metric is not a key of the finished rides' summaries (None if it is); the
+    first finished ride tells, so a misspelt metric stops the sweep after one ride."""
+    import difflib
+
+    keys = next((set(o.summary) for o in batch if o.status == OK and o.summary), None)
+    if keys is None or spec.design.metric in keys:
+        return None
+    close = difflib.get_close_matches(spec.design.metric, sorted(keys), n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    return (f"{spec.path}: design.metric = {spec.design.metric!r} is not in a ride's summary; "
+            f"{hint}the summary keys are {', '.join(sorted(keys))}. The finished rides are "
+            "kept: correct the metric and run the sweep again")
+
+
 def _sensitivity(design: dict[str, Any], table: pd.DataFrame, out: Path,
                  say: Callable[[str], None]) -> pd.DataFrame | None:
-    from orchestrator.errors import UserError
-
     try:
         result = sensitivity.from_sweep(design, table, out)
     except UserError as exc:
@@ -148,6 +194,7 @@ def report(out: Path, say: Callable[[str], None] = _say) -> tuple[pd.DataFrame, 
     out = Path(out)
     design = sweep_results.read_design(out)
     table = sweep_results.sweep_table(design, sweep_results.read_rows(out))
+    sweep_results.check_not_shrinking(out, table)
     paths = [sweep_results.write_csv(out, table)]
     paths += sweep_results.report_plots(out, design, table)
     if _sensitivity(design, table, out, say) is not None:

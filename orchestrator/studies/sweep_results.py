@@ -14,6 +14,7 @@ A ride is done when its latest row has status "ok"; a re-run runs every other ri
 from __future__ import annotations
 
 import json
+import logging
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -26,6 +27,7 @@ import pandas as pd
 
 from orchestrator.errors import UserError
 
+LOG = logging.getLogger(__name__)
 ROWS, SERIES = "rows", "series"
 FIXED = ("index", "ride")
 STATUS = ("status", "message", "wall_time_s", "worker", "finished_at")
@@ -97,12 +99,28 @@ def compact(out: Path) -> None:
             f.unlink()
 
 
+#: Where row files that cannot be read are moved (their rides count as not run).
+UNREADABLE = "unreadable"
+
+
 def read_rows(out: Path) -> pd.DataFrame:
-    """Every row written so far (all attempts), oldest first."""
-    files = sorted((Path(out) / ROWS).glob("part-*.parquet"))
-    if not files:
+    """Every row written so far (all attempts), oldest first. A row file that cannot be read
+    (truncated by a crash, overwritten) is moved to rows/unreadable/ with a warning: its rides
+    are then missing and a resumed sweep computes them again."""
+    folder = Path(out) / ROWS
+    frames = []
+    for f in sorted(folder.glob("part-*.parquet")):
+        try:
+            frames.append(pd.read_parquet(f))
+        except Exception as exc:  # noqa: BLE001 - pyarrow raises several kinds for a bad file
+            aside = folder / UNREADABLE / f.name
+            aside.parent.mkdir(exist_ok=True)
+            f.replace(aside)
+            LOG.warning("%s cannot be read (%s); moved to %s, its rides will be run again",
+                        f, str(exc).splitlines()[0] if str(exc) else type(exc).__name__, aside)
+    if not frames:
         return pd.DataFrame(columns=[*FIXED, *STATUS])
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    return pd.concat(frames, ignore_index=True)
 
 
 def latest(rows: pd.DataFrame) -> pd.DataFrame:
@@ -136,7 +154,31 @@ def read_design(out: Path) -> dict[str, Any]:
     if not path.is_file():
         raise UserError(f"{out} is not a sweep folder (no design.json); give the --out folder "
                         "of `mscosim sweep`")
-    return json.loads(path.read_text())
+    try:
+        design = json.loads(path.read_text(encoding="utf-8"))
+        if not isinstance(design, dict) or not {"sweep", "axes", "rides"} <= set(design):
+            raise ValueError("not the design of a sweep")
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path} is damaged ({exc}); run `mscosim sweep SWEEP.toml --out "
+                        f"{out}` to write it again (finished rides are kept)") from None
+    return design
+
+
+def check_not_shrinking(out: Path, table: pd.DataFrame) -> None:
+    """Refuse to replace a sweep.csv that lists more finished rides than ``table``."""
+    path = Path(out) / "sweep.csv"
+    if not path.is_file():
+        return
+    try:
+        before = int((pd.read_csv(path, usecols=["status"])["status"] == "ok").sum())
+    except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
+        return  # not a table of ours: nothing to keep
+    now = int((table["status"] == "ok").sum())
+    if now < before:
+        raise UserError(f"{out}: the row files hold {now} finished rides but {path} lists "
+                        f"{before}; rows/ lost some (moved or deleted?), so {path.name} is kept "
+                        "as it is. Restore rows/, or run `mscosim sweep` on the folder to "
+                        "recompute the missing rides")
 
 
 def sweep_table(design: Mapping[str, Any], rows: pd.DataFrame) -> pd.DataFrame:

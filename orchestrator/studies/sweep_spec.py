@@ -354,6 +354,18 @@ def unit_points(spec: SweepSpec) -> np.ndarray:
     return morris.sample(salib_problem(spec.axes), n, num_levels=design.levels, seed=seed)
 
 
+def planned_rides(spec: SweepSpec) -> int:
+    """How many rides the design has, without making them."""
+    d, n, kind = len(spec.axes), spec.design.samples, spec.design.kind
+    if kind == GRID:
+        return math.prod(len(a.values) for a in spec.axes if a.values)
+    if kind == SOBOL_SA:
+        return n * (d + 2)  # Saltelli's scheme, first and total order
+    if kind == MORRIS:
+        return n * (d + 1)  # one trajectory of d + 1 points per sample
+    return n
+
+
 def design_values(spec: SweepSpec) -> tuple[list[dict[str, Any]], list[tuple[float, ...]]]:
     """(values of each ride by axis key, unit points) in design order."""
     if spec.design.kind == GRID:
