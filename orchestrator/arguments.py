@@ -16,6 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from orchestrator.errors import UserError
+from orchestrator.exports.output_paths import folder_problem
 
 ArgType = Callable[[str], object]
 
@@ -90,27 +91,16 @@ def scheduler(text: str) -> str:
 _typed(scheduler, "scheduler")
 
 
-def _under_a_file(path: Path) -> Path | None:
-    for parent in path.parents:
-        if parent.exists():
-            return None if parent.is_dir() else parent
-    return None
-
-
 def out_dir(flag: str) -> ArgType:
     """A folder to write into: not a file, not under a file (the write probe comes before the
     work, in :func:`orchestrator.exports.output_paths.check_output_dir`)."""
 
     def parse(text: str) -> Path:
-        path = Path(text)
-        if path.exists() and not path.is_dir():
+        problem = folder_problem(Path(text))
+        if problem:
             raise argparse.ArgumentTypeError(
-                f"{text} is a file; give a folder path (it is created if missing)")
-        blocker = _under_a_file(path)
-        if blocker is not None:
-            raise argparse.ArgumentTypeError(
-                f"{text} lies under the file {blocker}; give a folder path")
-        return path
+                f"{text} {problem}; give a folder path (it is created if missing)")
+        return Path(text)
 
     return _typed(parse, "out_dir")
 
@@ -126,10 +116,10 @@ def out_file(flag: str, suffix: str) -> ArgType:
         if path.suffix.lower() != suffix:
             raise argparse.ArgumentTypeError(
                 f"{text} does not end in {suffix}; e.g. {flag} {path.with_suffix(suffix).name}")
-        blocker = _under_a_file(path)
-        if blocker is not None:
+        problem = folder_problem(path.parent)
+        if problem:
             raise argparse.ArgumentTypeError(
-                f"{text} lies under the file {blocker}; give a path in a folder")
+                f"{text}: its folder {path.parent} {problem}; give a path in a folder")
         return path
 
     return _typed(parse, "out_file")
@@ -167,7 +157,6 @@ def input_dir(what: str) -> ArgType:
 
 
 SCENARIO = input_file("scenario", (".toml",))
-FMU_DIR = input_dir("FMU")
 
 
 def fmu(role: str) -> ArgType:

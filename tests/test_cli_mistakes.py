@@ -205,7 +205,16 @@ def test_a_step_too_long_for_the_steering_is_refused(capsys):
     # CASE2-2 steers at 0.3 Hz: 10 steps a period need step <= 0.333 s; 1/(2f) = 1.667 s
     # would sample the sine at its zeros (MSI 0).
     _refused(capsys, ["run", CASE22, "--step", "1.6666666666666667"],
-             "is too long for the 0.3 Hz steering", "step <= 0.333 s")
+             "is too long for the sine steering at 0.3 Hz", "step <= 0.333 s")
+
+
+def test_a_step_too_long_for_the_road_at_its_speed_is_refused(capsys):
+    # The sporty double lane change asks for lateral acceleration up to ~1.1 Hz (95 % of its
+    # energy): 10 steps a period need step <= ~0.087 s.
+    err = _refused(capsys, ["run", str(SCENARIOS / "dlc-sporty.toml"), "--step", "0.1"],
+                   "is too long for this road at its speed")
+    band = float(re.search(r"lies below ([\d.]+) Hz", err).group(1))
+    assert 0.8 < band < 1.5
 
 
 def test_a_start_speed_above_the_top_speed_is_refused(tmp_path, capsys):
@@ -264,7 +273,8 @@ def test_every_out_is_checked_as_run_does(tmp_path, capsys, command):
     (["export-ssp", CASE22], ".ssp"), (["container", CASE22], ".fmu")])
 def test_every_output_file_is_checked(tmp_path, capsys, command, suffix):
     (tmp_path / "f").write_text("x")
-    _refused(capsys, [*command, "-o", str(tmp_path / "f" / f"x{suffix}")], "lies under the file")
+    _refused(capsys, [*command, "-o", str(tmp_path / "f" / f"x{suffix}")], "its folder",
+             "is a file; give a path in a folder")
     _refused(capsys, [*command, "-o", str(tmp_path)], "is a folder; give a file name")
     _refused(capsys, [*command, "-o", str(tmp_path / "x.zip")], f"does not end in {suffix}")
     _refused(capsys, [*command, "-o", f"/proc/mscosim{suffix}"], "is not writable")
@@ -400,3 +410,19 @@ def test_a_huge_design_prints_its_size_and_asks_for_yes(tmp_path, capsys, hooks)
                     'metric = "ishigami"\n')
     _refused(capsys, ["sweep", str(path), "--out", str(tmp_path / "o")],
              "1000000 rides planned", "more than 2000; add --yes")
+
+
+@pytest.mark.parametrize("table, needle", [
+    ("[vehicle]\nm_total = 1.53\nm_sprung = 1.37\n",  # tonnes for kg
+     "VehicleParams.m_total = 1.53 is outside 200 to 10000"),
+    ("[vehicle]\ninitial_speed = 180.0\n",  # km/h for m/s
+     "VehicleParams.initial_speed = 180.0 is outside 0 to 100"),
+    ("[passenger]\nparameters = { body_mass = 75000.0 }\n",  # g for kg
+     "PassengerParams.body_mass=75000.0 is outside 15 to 250"),
+])
+def test_numbers_no_car_or_person_could_have_are_refused(tmp_path, capsys, fmu_dir, table,
+                                                          needle):
+    path = _scenario(tmp_path, f'name = "odd"\nduration = 5.0\n{table}')
+    _refused(capsys, ["run", str(path), "--out", str(tmp_path / "o"), "--fmus", str(fmu_dir)],
+             needle, "check the unit")
+    assert not (tmp_path / "o" / "summary.json").exists()

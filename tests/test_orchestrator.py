@@ -55,8 +55,10 @@ def test_msi_is_positive_and_rises_over_the_first_minutes(short_ride):
 
 def test_the_chain_carries_the_signal(short_ride):
     s = short_ride.summary
-    assert s["lat_acc_amplitude"] == pytest.approx(4.93, rel=0.02)  # vehicle core, CASE2-2
-    assert 10.0 < s["head_roll_amplitude_deg"] < 40.0
+    # docs/results.md, Table 1 (CASE2-2, given to three digits): the steady sine response of
+    # the second half of the ride is the same over 4 minutes as over 2 hours.
+    assert s["lat_acc_amplitude"] == pytest.approx(4.94, abs=0.005)
+    assert s["head_roll_amplitude_deg"] == pytest.approx(26.7, abs=0.05)
     assert s["head_roll_amplitude_deg"] > 3 * s["roll_amplitude_deg"]
 
 

@@ -28,16 +28,25 @@ def _first_existing(path: Path) -> Path:
     return Path(path.anchor or ".")
 
 
+def folder_problem(path: Path) -> str | None:
+    """Why no folder can be made at ``path`` ("is a file", "lies under the file X"), or None."""
+    path = Path(path)
+    existing = _first_existing(path)
+    if existing.exists() and not existing.is_dir():
+        return "is a file" if existing == path else f"lies under the file {existing}"
+    return None
+
+
 def check_output_dir(path: Path, flag: str, files: Iterable[str] = ()) -> Path:
     """Create ``path`` and prove it writable; ``files`` are the names the run will write.
 
     Raises UserError naming ``flag`` and the fix: the path is a file, lies under a file, is
     not writable, or one of ``files`` exists as a folder."""
     path = Path(path)
-    existing = _first_existing(path)
-    if existing.exists() and not existing.is_dir():
-        where = "is a file" if existing == path else f"lies under the file {existing}"
-        raise UserError(f"{flag} {path} {where}; give a folder path (it is created if missing)")
+    problem = folder_problem(path)
+    if problem:
+        raise UserError(f"{flag} {path} {problem}; give a folder path (it is created if "
+                        "missing)")
     try:
         path.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(prefix=".mscosim-probe-", dir=path)

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.errors import UserError
+from orchestrator.inputs.bandwidth import energy_band
 from orchestrator.inputs.text_files import read_text
 
 SOURCES = ("segments", "csv", "gpx", "xodr")
@@ -64,6 +65,10 @@ class RouteSpec:
     """s, along the speed policy, with the driver's dwell at each stop."""
     start_speed: float
     """m/s, the speed policy at the start."""
+    lateral_band_hz: float = 0.0
+    """Frequency below which 95 % of the energy of the lateral acceleration the road asks
+    for (U^2 kappa along the speed policy, mean removed) lies: the fastest the ride's steering
+    must follow (:func:`lateral_band`)."""
     description: str = ""
     driver_fmu: str = "Driver.fmu"
     driver: Mapping[str, float] = field(default_factory=dict)
@@ -186,6 +191,14 @@ def speed_profile(table: Mapping[str, Any], line, recorded, source: str, base: P
         raise UserError(f"{source or 'scenario'}: [route] comfort speed: {exc}") from None
 
 
+def lateral_band(s: np.ndarray, speed: np.ndarray, curvature: np.ndarray) -> float:
+    """The energy band (Hz) of U^2 kappa along the speed policy over the stations ``s`` (m):
+    how fast the lateral acceleration the road asks for changes."""
+    u = np.maximum(speed, 0.1)  # stops: the dwell adds no lateral content
+    time = np.r_[0.0, np.cumsum(np.diff(s) / (0.5 * (u[1:] + u[:-1])))]
+    return energy_band(time, speed**2 * curvature)
+
+
 #: Driver parameters the scenario fills in from [vehicle] (set only if the FMU has them).
 CAR_PARAMETERS = ("wheelbase", "cg_to_rear_axle", "understeer_gradient")
 
@@ -236,7 +249,7 @@ def parse_route(value: Any, source: str, base: Path | None,
     # The policy's travel time plus the driver's dwell at each stop (speed 0 in the table).
     dwell = DriverParams(**params).stop_dwell * int(np.sum(profile.speed < 1e-3))
     return RouteSpec(table.to_text(), line.length, profile.travel_time() + dwell,
-                     float(profile.speed[0]),
+                     float(profile.speed[0]), lateral_band(line.s, profile.speed, line.curvature),
                      f"{value.get('source')} {value.get('file', '')}".strip(), fmu, params)
 
 

@@ -287,10 +287,29 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
     return check(Scenario(**kwargs))
 
 
-#: Fewest communication steps per period of a sine steering input: the host holds the input
-#: piecewise linear between steps, which with 10 steps a period loses at most
-#: 1 - cos(pi / 10) = 4.9 % of its amplitude; fewer would change the ride, not just its accuracy.
-SAMPLES_PER_PERIOD = 10
+def _fastest_content(s: Scenario) -> tuple[float, str]:
+    """(Hz, what) of the fastest content the ride must follow (orchestrator.inputs.bandwidth)."""
+    if s.route is not None:
+        return s.route.lateral_band_hz, ("this road at its speed: 95 % of the lateral "
+                                         "acceleration it asks for lies below")
+    if s.recording is not None:
+        band = s.recording.steering_band_hz()
+        return band, "the recording's steering: 95 % of its energy lies below"
+    st = s.steering
+    if st.kind in ("sine", "lat_acc_sine") and st.frequency_hz > 0:
+        return st.frequency_hz, "the sine steering at"
+    return 0.0, ""
+
+
+def _check_step_resolves(s: Scenario) -> None:
+    from orchestrator.inputs.bandwidth import STEPS_PER_PERIOD, longest_step
+
+    band, what = _fastest_content(s)
+    if s.step > longest_step(band):
+        raise UserError(
+            f"{_where(s.source, 'step')} = {s.step:g} s is too long for {what} {band:.3g} Hz: "
+            f"it needs {STEPS_PER_PERIOD} steps a period, step <= {longest_step(band):.3g} s "
+            "(at the Nyquist step 1/(2f) the host would sample a sine at its zeros)")
 
 
 def check(s: Scenario) -> Scenario:
@@ -340,13 +359,7 @@ def check(s: Scenario) -> Scenario:
     st = s.steering
     if st.kind == "sine" and st.frequency_hz <= 0:
         raise UserError(f"{_where(src, 'steering.frequency_hz')} must be > 0 for a sine")
-    if st.kind in ("sine", "lat_acc_sine") and st.frequency_hz > 0 and s.route is None \
-            and s.recording is None and s.step > 1.0 / (SAMPLES_PER_PERIOD * st.frequency_hz):
-        raise UserError(
-            f"{_where(src, 'step')} = {s.step:g} s is too long for the {st.frequency_hz:g} Hz "
-            f"steering: it needs {SAMPLES_PER_PERIOD} steps a period (step <= "
-            f"{1.0 / (SAMPLES_PER_PERIOD * st.frequency_hz):.3g} s); at the Nyquist step "
-            "1/(2f) the host would sample the sine at its zeros")
+    _check_step_resolves(s)
     if st.kind == "lat_acc_sine" and (st.target_lat_acc <= 0 or st.frequency_hz <= 0):
         raise UserError(f"{_where(src, '[steering]')}: lat_acc_sine needs target_lat_acc > 0 "
                         "(m/s^2) and frequency_hz > 0")

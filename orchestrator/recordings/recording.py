@@ -94,6 +94,17 @@ class RecordingSpec:
     def log(self) -> rl.RecordedLog:
         return rl.read_log(self.path, self.format)
 
+    def steering_band_hz(self) -> float:
+        """How fast the recorded hand-wheel angle changes (the energy band, Hz) in vehicle
+        mode, which the vehicle model must follow; 0 in motion mode, whose IMU channels carry
+        noise up to their Nyquist frequency and are not a measure of the ride's content."""
+        if self.mode != "vehicle":
+            return 0.0
+        from orchestrator.inputs.bandwidth import energy_band
+
+        wheel = self.log().channels["steering_wheel"]
+        return energy_band(wheel.time, wheel.value)
+
     @property
     def has_imu(self) -> bool:
         return all(ch in dict(self.format.columns) for ch in (*rl.ACCEL, *rl.GYRO))
