@@ -218,9 +218,11 @@ def add_fmus(p: argparse.ArgumentParser) -> None:
                    help="folder of the FMUs (default: fmus/, built when stale)")
 
 
-def add_out(p: argparse.ArgumentParser, default: str | None, what: str) -> None:
-    p.add_argument("--out", type=out_dir("--out"), default=None if default is None else Path(
-        default), help=f"{what} (default {default or 'named after the input'})")
+def add_out(p: argparse.ArgumentParser, default: str, what: str) -> None:
+    """--out, a folder; ``default`` is a path, or words saying how it is named."""
+    is_path = "<" not in default
+    p.add_argument("--out", type=out_dir("--out"), default=Path(default) if is_path else None,
+                   help=f"{what} (default {default})")
 
 
 def add_duration(p: argparse.ArgumentParser, what: str, default: float | None = None) -> None:

@@ -213,7 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="co-simulate a scenario (TOML) through the three FMUs")
     p.add_argument("scenario", type=A.SCENARIO, help="scenario file, e.g. "
                    "scenarios/case2-2.toml")
-    A.add_out(p, None, "output folder, out/<scenario name>")
+    A.add_out(p, "out/<scenario name>", "output folder")
     A.add_duration(p, "override the ride length")
     A.add_step(p)
     p.add_argument("--passenger", type=A.fmu("passenger"),
@@ -232,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reproduce", help="reproduce the seed paper's results")
     p.add_argument("what", choices=("table1", "zamzuri", "bond"))
-    A.add_out(p, None, "output folder, out/<what>")
+    A.add_out(p, "out/<what>", "output folder")
     A.add_duration(p, "shorten the rides")
     A.add_step(p)
     A.add_engine(p, "worker processes for table1 (default: one per core)")
@@ -245,7 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
     A.add_duration(p, "ride length", default=60.0)
     p.add_argument("--steps", type=A.seconds("--steps", "0.01 0.05"), nargs="+",
                    help="steps to try (s)")
-    A.add_out(p, None, "output folder, out/convergence_<name>")
+    A.add_out(p, "out/convergence_<name>", "output folder")
     A.add_fmus(p)
     p.set_defaults(func=_cmd_convergence)
 
@@ -302,7 +302,7 @@ def _register_sweep(sub: argparse._SubParsersAction) -> None:
                        "on Dask; resumes what is missing in --out")
     p.add_argument("sweep", type=A.input_file("sweep file", (".toml",)),
                    help="sweep file (TOML), see docs/sweeps.md")
-    A.add_out(p, None, "results folder, out/sweep_<file name>")
+    A.add_out(p, "out/sweep_<file name>", "results folder")
     A.add_engine(p, "local worker processes (default: one per core)")
     p.add_argument("--yes", action="store_true", help="run a design of more than 2000 rides "
                    "(refused without it)")

@@ -358,6 +358,9 @@ def test_a_misspelt_metric_stops_after_the_first_ride_with_a_suggestion(tmp_path
     assert "design.metric = 'ishigamy' is not in a ride's summary; did you mean 'ishigami'?" \
         in err and "Traceback" not in err
     assert pd.read_csv(out / "sweep.csv")["status"].eq("ok").sum() >= 1  # kept
+    # The rides done, the metric still wrong: the re-run says so before its report.
+    assert _sweep([str(_ishigami(tmp_path, metric="ishigamy")), "--out", str(out)]) == 2
+    assert "did you mean 'ishigami'?" in capsys.readouterr().err
 
 
 def test_a_sweep_folder_belongs_to_one_sweep_file(tmp_path, capsys, hooks):

@@ -245,6 +245,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="TPE seed (default 0)")
     A.add_duration(p, "shorten the ride")
     A.add_engine(p, "local Dask workers (default: one per core)")
-    A.add_out(p, None, "study folder, out/optimize_<name>")
+    A.add_out(p, "out/optimize_<name>", "study folder")
     A.add_fmus(p)
     p.set_defaults(func=_cmd)

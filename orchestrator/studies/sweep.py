@@ -124,7 +124,8 @@ def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None =
     counts = {"done": 0, "failed": 0, "said": 0.0}
 
     def on_batch(batch: list[RideOutcome]) -> None:
-        metric_problem = _metric_problem(spec, batch)
+        metric_problem = _metric_problem(spec, next(
+            (set(o.summary) for o in batch if o.status == OK and o.summary), None))
         for o in batch:
             if o.series is not None and o.status == OK:
                 sweep_results.write_series(out, o.key, o.series)
@@ -156,18 +157,24 @@ def run_sweep(path: str | Path, out: Path | None = None, scheduler: str | None =
         sweep_results.compact(out)
         table = sweep_results.sweep_table(design, sweep_results.read_rows(out))
         sweep_results.write_csv(out, table)
+    ok = table[table["status"] == OK]
+    summary_keys = (set(ok.columns) - {*sweep_results.FIXED, *sweep_results.STATUS,
+                                       *spec.axis_keys})
+    problem = _metric_problem(spec, summary_keys if len(ok) else None)
+    if problem:
+        raise UserError(problem)
     plots = sweep_results.report_plots(out, design, table) if report else []
     indices = _sensitivity(design, table, out, say) if report else None
     return SweepRun(out, table, len(todo), len(tasks) - len(todo), time.perf_counter() - wall0,
                     plots, indices)
 
 
-def _metric_problem(spec: SweepSpec, batch: list[RideOutcome]) -> str | None:
-    """Why design.metric is not a key of the finished rides' summaries (None if it is); the
-    first finished ride tells, so a misspelt metric stops the sweep after one ride."""
+def _metric_problem(spec: SweepSpec, keys: set[str] | None) -> str | None:
+    """Why design.metric is not one of ``keys``, a finished ride's summary keys (None if it
+    is, or if no ride has finished): the first finished ride tells, so a misspelt metric stops
+    the sweep after one ride; a folder whose rides are all done tells before the report."""
     import difflib
 
-    keys = next((set(o.summary) for o in batch if o.status == OK and o.summary), None)
     if keys is None or spec.design.metric in keys:
         return None
     close = difflib.get_close_matches(spec.design.metric, sorted(keys), n=1)
