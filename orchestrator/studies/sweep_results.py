@@ -191,8 +191,9 @@ def sweep_table(design: Mapping[str, Any], rows: pd.DataFrame) -> pd.DataFrame:
     extra = [c for c in last.columns if c not in ("index", *axes)]
     table = plan.join(last[extra], on="ride") if len(last) else plan.assign(
         **{c: np.nan for c in STATUS})
-    table["status"] = table["status"].fillna("missing")
-    table["message"] = table["message"].fillna("")
+    # Text columns, also when no ride has a row yet (then they came out as float NaN).
+    table["status"] = table["status"].astype(object).fillna("missing")
+    table["message"] = table["message"].astype(object).fillna("")
     front = ["index", "ride", *axes, *STATUS]
     return table[front + [c for c in table.columns if c not in front]]
 
