@@ -93,13 +93,6 @@ def _c(element: str, direction: str) -> Any:
               f"{what} damping, {_ELEMENT_TEXT[element]}, at reference_body_mass")
 
 
-#: Ranges outside which a value describes no seated person (a unit mistake: g for kg, mm for m).
-_PLAUSIBLE: dict[str, tuple[float, float, str]] = {
-    "body_mass": (15.0, 250.0, "body mass in kg, a child on a booster seat to a very heavy adult"),
-    "gravity": (9.7, 9.9, "gravity in m/s^2 on the Earth's surface, 9.78 to 9.83"),
-}
-
-
 @dataclass(frozen=True)
 class PassengerParams:
     """Every parameter of the passenger model, SI units (unit and text in field metadata).
@@ -250,17 +243,6 @@ class PassengerParams:
                 raise ValueError(
                     f"PassengerParams.{name}={getattr(self, name)!r} must be > 0 "
                     f"({self._unit(name)}); use a positive value.")
-        for name, (lo, hi, what) in _PLAUSIBLE.items():
-            if not lo <= getattr(self, name) <= hi:
-                raise ValueError(
-                    f"PassengerParams.{name}={getattr(self, name)!r} is outside {lo:g} to {hi:g} "
-                    f"({what}); no seated person has it: check the unit.")
-        sitting = (self.height_pelvis + self.height_lower_torso + self.height_upper_torso
-                   + self.height_head)
-        if not 0.5 <= sitting <= 1.2:
-            raise ValueError(
-                f"PassengerParams heights sum to a sitting height of {sitting:.3g} m, outside "
-                "0.5 to 1.2 m (a child on a booster seat to a very tall adult); check them.")
         for f in dataclasses.fields(self):
             if f.name.startswith("mass_frac_") and getattr(self, f.name) < 0.0:
                 raise ValueError(

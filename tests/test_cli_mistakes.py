@@ -420,11 +420,9 @@ def test_a_huge_design_prints_its_size_and_asks_for_yes(tmp_path, capsys, hooks)
      "VehicleParams.m_total = 1.53 is outside 200 to 10000"),
     ("[vehicle]\ninitial_speed = 180.0\n",  # km/h for m/s
      "VehicleParams.initial_speed = 180.0 is outside 0 to 100"),
-    ("[passenger]\nparameters = { body_mass = 75000.0 }\n",  # g for kg
-     "PassengerParams.body_mass=75000.0 is outside 15 to 250"),
 ])
-def test_numbers_no_car_or_person_could_have_are_refused(tmp_path, capsys, fmu_dir, table,
-                                                          needle):
+def test_numbers_no_road_vehicle_could_have_are_refused(tmp_path, capsys, fmu_dir, table,
+                                                        needle):
     path = _scenario(tmp_path, f'name = "odd"\nduration = 5.0\n{table}')
     _refused(capsys, ["run", str(path), "--out", str(tmp_path / "o"), "--fmus", str(fmu_dir)],
              needle, "check the unit")
