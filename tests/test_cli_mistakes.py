@@ -100,11 +100,12 @@ def test_msi_out_is_a_file(tmp_path, fmu_dir):
 def test_output_folder_replaced_during_the_ride_goes_to_the_fallback(tmp_path, fmu_dir):
     out, rescue = tmp_path / "out", tmp_path / "rescue"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "orchestrator.cli", "run", CASE22, "--out", str(out),
-         "--fmus", str(fmu_dir)],
+        [sys.executable, "-m", "orchestrator.cli", "run", CASE22, "--duration", "3000",
+         "--out", str(out), "--fmus", str(fmu_dir)],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env={**os.environ, "MSCOSIM_RESCUE_DIR": str(rescue)})
-    # The folder is checked before the FMUs load; the progress bar shows once the ride runs.
+    # The folder is checked before the FMUs load; the ride (over 50 000 steps, so it reports
+    # its progress) says when it is under way.
     wait_for_output(proc, "co-simulating", timeout=120.0)
     assert out.is_dir() and proc.poll() is None, "the run ended before the test could act"
     # The check has passed; now make the folder impossible: a file where it was.
@@ -116,7 +117,7 @@ def test_output_folder_replaced_during_the_ride_goes_to_the_fallback(tmp_path, f
     assert len(saved) == 1
     assert f"they were saved to {saved[0]} instead" in stderr
     df = pd.read_parquet(saved[0] / "timeseries.parquet")
-    assert df["time"].iloc[-1] == pytest.approx(7200.0)
+    assert df["time"].iloc[-1] == pytest.approx(3000.0)
     assert (saved[0] / "summary.json").is_file() and (saved[0] / "ride.png").is_file()
 
 
