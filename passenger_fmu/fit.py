@@ -9,7 +9,8 @@ group scale factors (:data:`SCALE_GROUPS`: vertical, spine shear, seat-pan shear
 shear, pelvis and backrest torsion, trunk torsion, neck torsion). Each element's damping is
 c = 2 zeta_e sqrt(k m_e) with its own ratio zeta_e (m_e in :func:`damping_masses`). The
 logarithms of the 7 scales and 15 ratios are fitted with ``scipy.optimize.least_squares``
-(bounded, fixed start: deterministic, 30 s of CPU) to these published behaviours:
+(bounded, fixed start, tolerances 1e-12: deterministic, about 20 s) to these published
+behaviours:
 
 1. vertical apparent-mass peak at 5.0 Hz (textbook 4-6 Hz for seated people);
 2. lateral apparent-mass principal peak at 0.7 Hz (Fairley & Griffin 1990), and the second
@@ -238,9 +239,9 @@ BOUNDS = (np.log(np.r_[np.full(len(SCALE_NAMES), 0.1), np.full(len(ZETA_NAMES), 
 DIFF_STEP = 1e-6
 #: Modes of the model: one per DOF of the two subsystems.
 N_MODES = sum(len(dofs) for dofs in FAMILY_DOFS.values())
-#: Evaluations allowed; the fit converges on xtol in about 210 (tolerances 1e-12).
+#: Evaluations allowed; the fit stops on xtol after about 60 (tolerances 1e-12).
 MAX_NFEV = 1000
-#: Frequency grid of the fit's peak search (refined by a bounded scalar search).
+#: Frequency grid of the fit's peak search (each peak refined as a root of the exact slope).
 FIT_FREQS = np.geomspace(0.2, 12.0, 240)
 
 
