@@ -103,5 +103,5 @@ def check_output_file(path: Path, flag: str) -> Path:
     path = Path(path)
     if path.is_dir():
         raise UserError(f"{flag} {path} is a folder; give a file name")
-    check_output_dir(path.parent if str(path.parent) else Path("."), flag)
+    check_output_dir(path.parent, flag)
     return path

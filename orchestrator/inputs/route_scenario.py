@@ -43,7 +43,7 @@ import numpy as np
 
 from orchestrator.errors import UserError
 from orchestrator.inputs.bandwidth import energy_band
-from orchestrator.inputs.text_files import read_text
+from orchestrator.inputs.text_files import read_csv, read_text
 
 SOURCES = ("segments", "csv", "gpx", "xodr")
 SPEEDS = ("comfort", "constant", "recorded", "table")
@@ -66,9 +66,8 @@ class RouteSpec:
     start_speed: float
     """m/s, the speed policy at the start."""
     lateral_band_hz: float = 0.0
-    """Frequency below which 95 % of the energy of the lateral acceleration the road asks
-    for (U^2 kappa along the speed policy, mean removed) lies: the fastest the ride's steering
-    must follow (:func:`lateral_band`)."""
+    """Hz, the energy band of the lateral acceleration the road asks for (U^2 kappa along the
+    speed policy, :func:`lateral_band`): the fastest the ride's steering must follow."""
     description: str = ""
     driver_fmu: str = "Driver.fmu"
     driver: Mapping[str, float] = field(default_factory=dict)
@@ -126,8 +125,6 @@ def read_speed_table(path: Path) -> tuple[str, np.ndarray, np.ndarray]:
     """(distance|time, values, speed m/s) from a CSV with a distance [m] or time [s] column
     and a speed [km/h] or speed [m/s] column."""
     import pandas as pd
-
-    from orchestrator.inputs.text_files import read_csv
 
     df = read_csv(path, "speed table")
     cols = {str(c).split("[")[0].strip().lower(): str(c) for c in df.columns}

@@ -42,6 +42,7 @@ import numpy as np
 
 from orchestrator.errors import UserError
 from orchestrator.inputs.speed_profile import SpeedProfile
+from orchestrator.inputs.text_files import read_csv, read_text
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -386,8 +387,6 @@ def check(s: Scenario) -> Scenario:
 
 def read_toml(path: Path, what: str) -> dict[str, Any]:
     """The parsed TOML file ``path``; a missing file or bad TOML is a UserError naming it."""
-    from orchestrator.inputs.text_files import read_text
-
     text = read_text(path, what)
     try:
         return tomllib.loads(text)
@@ -413,8 +412,6 @@ def coerce(scenario: Scenario | Mapping[str, Any] | str | Path) -> Scenario:
 def read_steering_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(time s, steer rad) from a CSV with columns time and steer (deg, or [rad])."""
     import pandas as pd
-
-    from orchestrator.inputs.text_files import read_csv
 
     df = read_csv(path, "steering table", comment="#")
     cols = {str(c).split("[")[0].strip(): c for c in df.columns}

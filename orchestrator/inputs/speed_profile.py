@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.errors import UserError
+from orchestrator.inputs.text_files import read_csv
 
 SPEED_KINDS = ("table", "cycle", "sine")
 WLTC_PHASES: dict[str, tuple[int, int]] = {
@@ -162,8 +163,9 @@ def read_speed_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """
     import pandas as pd
 
-    from orchestrator.inputs.text_files import read_csv
-
+    if not path.exists():  # a folder or a binary file: read_csv names it
+        raise UserError(f"speed table {path} does not exist; give its path relative to the "
+                        "scenario file")
     df = read_csv(path, "speed table", comment="#")
     cols = {str(c).split("[")[0].strip(): str(c) for c in df.columns}
     if "time" not in cols or "speed" not in cols:
