@@ -20,8 +20,14 @@ profile; once at rest (below 0.3 m/s) within 2 m of the stop it holds the brake 
 ``stop_dwell``, then drives off on the profile after the stop (read 1 m past it until it
 gets there, since the profile's speed at the stop itself is zero).
 
-The route is a table (rows s, x, y, heading, curvature, speed, accel; m, rad, 1/m, m/s, m/s^2)
-given as CSV text, so a route can be swapped through a String parameter without rebuilding.
+Road: the driver also passes on the road's grade and bank at the car's station (outputs
+``road_grade``, ``road_bank``, rad; the vehicle's gravity components), read from the route
+table without delay: they are the road's, not the driver's reaction.
+
+The route is a table (rows s, x, y, heading, curvature, speed, accel and optionally grade,
+bank; m, rad, 1/m, m/s, m/s^2, rad, rad) given as CSV text, so a route can be swapped through
+a String parameter without rebuilding. A flat road's table leaves grade and bank out, so the
+tables of flat roads are the same text as before the columns existed.
 """
 
 from __future__ import annotations
@@ -38,7 +44,8 @@ from fmi_slave.csv_table import read_table
 Array = NDArray[np.float64]
 
 INPUT_NAMES = ("x", "y", "yaw", "speed", "yaw_rate")
-OUTPUT_NAMES = ("steer", "ax_cmd", "tracking_error", "station", "speed_target")
+OUTPUT_NAMES = ("steer", "ax_cmd", "tracking_error", "station", "speed_target", "road_grade",
+                "road_bank")
 #: A stop is served when the car is slower than REST_SPEED (m/s) within STOP_WINDOW (m)
 #: before the stop; after it, the profile is read LAUNCH_M (m) past the stop until there.
 REST_SPEED, STOP_WINDOW, LAUNCH_M = 0.3, 2.0, 1.0
@@ -50,6 +57,9 @@ HOLD_DECEL = 1.0
 #: stop served (-1: none), then the two delay lines (steer, ax_cmd).
 _HEAD = 4
 ROUTE_COLUMNS = ("s", "x", "y", "heading", "curvature", "speed", "accel")
+#: Columns of a road that climbs or leans (rad): grade positive uphill in the driving
+#: direction, bank positive with the right side down (ISO 8855 roll; it balances right turns).
+ROAD_COLUMNS = ("grade", "bank")
 
 
 @dataclass(frozen=True)
@@ -121,16 +131,31 @@ class RouteTable:
     curvature: Array
     speed: Array
     accel: Array
+    grade: Array | None = None
+    """rad, the road's grade (positive uphill); None: a flat road."""
+    bank: Array | None = None
+    """rad, the road's bank (positive right side down); None: a flat road."""
+
+    def __post_init__(self) -> None:
+        for name in ROAD_COLUMNS:
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.zeros_like(self.s))
 
     @property
     def ds(self) -> float:
         return float(self.s[1] - self.s[0])
 
+    @property
+    def flat(self) -> bool:
+        return not (np.any(self.grade) or np.any(self.bank))
+
     def to_text(self) -> str:
-        rows = np.column_stack([getattr(self, c) for c in ROUTE_COLUMNS])
+        columns = ROUTE_COLUMNS if self.flat else ROUTE_COLUMNS + ROAD_COLUMNS
+        rows = np.column_stack([getattr(self, c) for c in columns])
         buf = io.StringIO()
-        np.savetxt(buf, rows, fmt="%.6f", delimiter=",", header=",".join(ROUTE_COLUMNS),
-                   comments="")
+        # Grade and bank to 1e-9 rad: 1e-6 would cost 1e-5 m/s^2 of specific force.
+        fmt = ["%.6f"] * len(ROUTE_COLUMNS) + ["%.9f"] * (len(columns) - len(ROUTE_COLUMNS))
+        np.savetxt(buf, rows, fmt=fmt, delimiter=",", header=",".join(columns), comments="")
         return buf.getvalue()
 
     @classmethod
@@ -140,14 +165,14 @@ class RouteTable:
             raise ValueError("the route parameter is empty; set it to the route table "
                              f"(CSV with columns {', '.join(ROUTE_COLUMNS)})")
         lines = text.strip().splitlines()
-        _, data = read_table(lines, "route table", (ROUTE_COLUMNS,))
+        _, data = read_table(lines, "route table", (ROUTE_COLUMNS, ROUTE_COLUMNS + ROAD_COLUMNS))
         if not np.isfinite(data).all():
             raise ValueError(f"route table row {int(np.argmax(~np.isfinite(data).all(1))) + 2} "
                              "is not finite")
         steps = np.diff(data[:, 0])
         if not (np.all(steps > 0) and np.ptp(steps) < 1e-3 * steps.mean() + 1e-6):
             raise ValueError("route table: s must increase in equal steps (resample it)")
-        return cls(*(data[:, i].copy() for i in range(len(ROUTE_COLUMNS))))
+        return cls(*(data[:, i].copy() for i in range(data.shape[1])))
 
 
 def project(route: RouteTable, px: float, py: float, guess: float,
@@ -292,4 +317,6 @@ class DriverModel:
         else:
             steer = self.steer_command(u, station)
             ax = self.accel_command(u, station, 0.0, float(x[3]))
-        return np.array([steer, ax, offset, station, self._lookup(self.route.speed, station)])
+        route = self.route
+        return np.array([steer, ax, offset, station, self._lookup(route.speed, station),
+                         self._lookup(route.grade, station), self._lookup(route.bank, station)])

@@ -2,7 +2,8 @@
 
 Inputs are the vehicle's pose and motion in earth axes (``x``, ``y``, ``yaw``, ``speed``,
 ``yaw_rate``); outputs ``steer`` (front road-wheel angle) and ``ax_cmd`` (commanded
-longitudinal acceleration) plus ``tracking_error``, ``station`` and ``speed_target``. The
+longitudinal acceleration) plus ``tracking_error``, ``station``, ``speed_target`` and the
+road's ``road_grade`` and ``road_bank`` at the station (for the vehicle's gravity). The
 route is the String parameter ``route``: the CSV table of route_driver.core.RouteTable, so a
 scenario swaps roads without rebuilding the FMU. Left empty, the FMU reads the table from
 ``resources/route.csv`` in its own archive: an exported system (SSP, container) ships its road
@@ -70,6 +71,8 @@ class Driver(CoreSlave):
             "positive"),
         Var("station", "m", "distance along the route of the CG"),
         Var("speed_target", "m/s", "speed policy at the station"),
+        Var("road_grade", "rad", "road grade at the station, positive uphill"),
+        Var("road_bank", "rad", "road bank at the station, positive right side down"),
     )
     #: Non-Real variables (the build completes their model description without a unit).
     STRINGS = (Var("route", "", "route table: CSV text with columns s,x,y,heading,curvature,"

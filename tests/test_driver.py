@@ -80,6 +80,32 @@ def test_driver_returns_to_a_straight_after_a_1_m_offset(fmu_dir):
     assert r.summary["tracking_error_max_m"] == pytest.approx(1.0, abs=1e-6)
 
 
+def test_a_climbing_banked_road_reaches_the_vehicle_through_the_driver(fmu_dir):
+    """A straight that climbs at 6 % and leans 3 deg: the route table carries grade and bank,
+    the driver passes them at its station, the vehicle's attitude outputs carry them and the
+    passenger's head feels the hill; a flat route's table is the text it was before."""
+    flat = _straight(50.0)
+    assert flat.route.table.splitlines()[0] == "s,x,y,heading,curvature,speed,accel"
+    table = RouteTable.from_text(flat.route.table)
+    grade, bank = np.arctan(0.06), np.radians(3.0)
+    table = dataclasses.replace(table, grade=np.full_like(table.s, grade),
+                                bank=np.full_like(table.s, bank))
+    assert RouteTable.from_text(table.to_text()).grade == pytest.approx(table.grade, abs=1e-9)
+    hill = flat.replace(route=dataclasses.replace(flat.route, table=table.to_text()),
+                        duration=10.0)
+    r = run_scenario(hill, fmu_dir)
+    late = r.df["time"] > 5.0
+    assert r.df.loc[late, "road_grade"].to_numpy() == pytest.approx(grade, abs=1e-9)
+    # Attitude to the level: the road's angles plus the body's on its springs: the hill
+    # squats it by < 0.2 deg; the bank's pull to the right, g sin(3 deg) = 0.51 m/s^2 held by
+    # the tyres, rolls it like a left turn, by the roll gradient 0.087 rad/g: 0.0046 rad.
+    assert r.df.loc[late, "pitch"].to_numpy() == pytest.approx(-grade, abs=0.004)
+    assert (r.df.loc[late, "roll"].to_numpy() - bank) == pytest.approx(0.0046, abs=3e-4)
+    # The driver holds 50 km/h up the hill; the head feels g sin(grade) = 0.59 m/s^2 fore-aft.
+    assert r.df.loc[late, "speed"].to_numpy() == pytest.approx(50.0 / 3.6, abs=0.1)
+    assert r.df.loc[late, "head_fx"].mean() == pytest.approx(9.81 * np.sin(grade), abs=0.05)
+
+
 def test_driver_stops_waits_its_dwell_and_drives_off(fmu_dir):
     s = from_dict({"name": "stop", "step": 0.02, "passenger": {"fmu": "PassengerRigid.fmu"},
                    "route": {"source": "segments", "speed": "comfort", "style": "cautious",

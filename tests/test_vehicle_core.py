@@ -71,7 +71,7 @@ def sine_steer(amplitude: float, frequency: float) -> Input:
 
 def test_port_names_follow_the_interface() -> None:
     assert INPUT_NAMES == ("steer", "ext_force_y", "ext_force_z", "ext_moment_x", "ax_cmd",
-                           "roll_moment_cmd")
+                           "roll_moment_cmd", "road_grade", "road_bank")
     assert STATE_NAMES == (
         "lat_vel", "yaw_rate", "roll_rate", "roll", "heave_vel", "heave", "yaw", "x", "y",
         "speed", "pitch_rate", "pitch", "ax_act",

@@ -151,15 +151,19 @@ INPUT_NAMES: tuple[str, ...] = (
     "ext_moment_x",  # N m  passenger's roll moment on the seat
     "ax_cmd",  # m/s^2  commanded longitudinal acceleration (0: hold the speed)
     "roll_moment_cmd",  # N m  active anti-roll moment on the body, about +x
+    "road_grade",  # rad  road grade under the car, positive uphill
+    "road_bank",  # rad  road bank under the car, positive right side down
 )
 
 _SPEED = STATE_NAMES.index("speed")
 _AX_ACT = STATE_NAMES.index("ax_act")
 
 #: Inputs a caller may leave out of an input vector (trailing, 0 when absent): a lateral-only
-#: input (steer and the passenger's reactions) drives the car at constant speed, as before
-#: the longitudinal dynamics existed.
-OPTIONAL_INPUTS = 2
+#: input (steer and the passenger's reactions) drives the car at constant speed on a flat
+#: road, as before the longitudinal dynamics and the road's grade and bank existed.
+OPTIONAL_INPUTS = 4
+_GRADE = INPUT_NAMES.index("road_grade")
+_BANK = INPUT_NAMES.index("road_bank")
 
 OUTPUT_NAMES: tuple[str, ...] = (
     # interface outputs (the port tables of docs/fmus.md), in this order
@@ -225,15 +229,15 @@ _K_NAMES: tuple[str, ...] = (
     "unsprung_f", "unsprung_r", "long_transfer", "h_rc_t", "ms_g_hp", "ms_hp", "ext_y_arm",
     "i11", "i12", "i21", "i22", "au1", "au2", "u_low", "inv_u_low", "den_floor", "drag",
     "roll_res", "feedforward", "hold_at_cg", "share_f", "share_r", "power", "lag",
-    "tyre_rate_speed",
+    "tyre_rate_speed", "gravity", "wheel_mass_f", "wheel_mass_r",
 )
 (_K_A, _K_B, _K_HALF, _K_HP, _K_M_T, _K_M_S, _K_MU0, _K_A_S, _K_C_F, _K_C_R, _K_TWO_C_F,
  _K_TWO_C_R) = range(12)
 _K_SX = _K_NAMES.index("sx")
 _K_U_LOW = _K_NAMES.index("u_low")
 _K_INV_JZ = _K_NAMES.index("inv_jz")
-_K_SHARE_F, _K_SHARE_R, _K_POWER, _K_LAG, _K_TYRE_RATE = (_K_NAMES.index(n) for n in (
-    "share_f", "share_r", "power", "lag", "tyre_rate_speed"))
+_K_SHARE_F, _K_SHARE_R, _K_POWER, _K_LAG, _K_TYRE_RATE, _K_G = (_K_NAMES.index(n) for n in (
+    "share_f", "share_r", "power", "lag", "tyre_rate_speed", "gravity"))
 
 
 def _constants(p: VehicleParams) -> tuple[float, ...]:
@@ -282,6 +286,10 @@ def _constants(p: VehicleParams) -> tuple[float, ...]:
         # bicycle matrix (1/s times m/s): the rate is this over max(U, u_low).
         "tyre_rate_speed": 2.0 * (p.c_f + p.c_r) / p.m_total + 2.0 * (
             p.a**2 * p.c_f + p.b**2 * p.c_r) / p.j_z,
+        "gravity": g,
+        # Unsprung mass per wheel (kg): on a grade or bank only its weight's normal part
+        # changes the load directly; the sprung mass's goes through the springs (heave).
+        "wheel_mass_f": 0.5 * m_u * b / length, "wheel_mass_r": 0.5 * m_u * a / length,
     }
     return tuple(float(values[name]) for name in _K_NAMES)
 
@@ -392,15 +400,18 @@ def _wheels(k, demand: float, ue: float, cd: float, sd: float, n_fl: float, n_fr
 @jit
 def _accel(k, v: float, r: float, pr: float, phi: float, w: float, z: float, u: float,
            q: float, th: float, aa: float, sd: float, cd: float, fey: float, fez: float,
-           mx: float, mroll: float) -> tuple[float, ...]:
+           mx: float, mroll: float, slope: float, lean: float, level: float,
+           rise: float) -> tuple[float, ...]:
     """(dV/dt, dr/dt, dp/dt, dW/dt, dU/dt, dq/dt, the four normal loads, the four lateral and
     the four longitudinal tyre forces) for steering sin/cos (sd, cd), the actuators'
-    acceleration aa and the external loads; ``k`` holds the constants of _K_NAMES."""
+    acceleration aa, the external loads and the road's gravity components (:func:`road`);
+    ``k`` holds the constants of _K_NAMES."""
     (a, b, half, hp, m_t, m_s, mu0, a_s, c_f, c_r, two_c_f, two_c_r, k_f, k_r, d_f, d_r,
      arb_f, arb_r, act_t, sx, sy, sz, inv_jz, inv_ms, inv_mt, inv_jq, ms_hq, ms_g_hq,
      fz_static_f, fz_static_r, unsprung_f, unsprung_r, long_transfer, h_rc_t, ms_g_hp, ms_hp,
      ext_y_arm, i11, i12, i21, i22, au1, au2, u_low, inv_u_low, den_floor, drag, roll_res,
-     feedforward, hold_at_cg, share_f, share_r, power, lag, tyre_rate_speed) = k
+     feedforward, hold_at_cg, share_f, share_r, power, lag, tyre_rate_speed, gravity,
+     wheel_mass_f, wheel_mass_r) = k
     # Expressions are grouped as (left op right) pairs so that mirroring the input swaps
     # left and right terms exactly and the mirrored run is bitwise the negated one.
     ue = u if u > u_low else u_low
@@ -430,26 +441,30 @@ def _accel(k, v: float, r: float, pr: float, phi: float, w: float, z: float, u: 
 
     r2 = (
         half * ((s_fl - s_fr) + (s_rl - s_rr))
-        + ms_g_hp * phi
-        + ms_hp * (u * r - pr * w)
+        + ms_g_hp * level * phi
+        + ms_hp * ((u * r - pr * w) + lean)
         - ext_y_arm * fey
         + sy * fez
         + mx
     )
-    r1_rest = fey - m_t * u * r + m_s * pr * w
+    r1_rest = fey - m_t * u * r + m_s * pr * w - m_t * lean
 
     # Longitudinal transfer from the acceleration the actuators ask for: exact while the
     # tyres deliver it; at the friction limit the car decelerates less and the transfer
     # is overstated by the shortfall.
-    road = drag * u * u + (roll_res if u > 0.0 else 0.0)
+    # The grade is a road load (the feed-forward balances it, so ax_cmd = 0 still holds the
+    # speed on a hill); the transfer follows the fore-aft specific force, gravity's included.
+    road = drag * u * u + (roll_res * level if u > 0.0 else 0.0) + m_t * slope
     ax_est = (aa if feedforward != 0.0 else aa - road * inv_mt) - v * r
-    tx = long_transfer * ax_est
+    tx = long_transfer * (ax_est + slope)
 
     # Pass 0: suspension-only loads (plus the longitudinal transfer).
-    n_fl = fz_static_f + s_fl - tx
-    n_fr = fz_static_f + s_fr - tx
-    n_rl = fz_static_r + s_rl + tx
-    n_rr = fz_static_r + s_rr + tx
+    static_f = fz_static_f - wheel_mass_f * rise
+    static_r = fz_static_r - wheel_mass_r * rise
+    n_fl = static_f + s_fl - tx
+    n_fr = static_f + s_fr - tx
+    n_rl = static_r + s_rl + tx
+    n_rr = static_r + s_rr + tx
     f_fl = _dugoff(t_fl, n_fl, two_c_f, c_f, ul, mu0, a_s)
     f_fr = _dugoff(t_fr, n_fr, two_c_f, c_f, ur, mu0, a_s)
     f_rl = _dugoff(t_rl, n_rl, two_c_r, c_r, ul, mu0, a_s)
@@ -464,8 +479,8 @@ def _accel(k, v: float, r: float, pr: float, phi: float, w: float, z: float, u: 
     a_u = au1 * ((fy_f + fy_r) + r1_rest) + au2 * r2 + u * r
 
     # Pass 1: add the roll-centre/unsprung transfer found from pass 0.
-    tr_f = h_rc_t * fy_f + unsprung_f * a_u
-    tr_r = h_rc_t * fy_r + unsprung_r * a_u
+    tr_f = h_rc_t * fy_f + unsprung_f * (a_u + lean)
+    tr_r = h_rc_t * fy_r + unsprung_r * (a_u + lean)
     n_fl = n_fl - tr_f
     n_fr = n_fr + tr_f
     n_rl = n_rl - tr_r
@@ -504,16 +519,30 @@ def _accel(k, v: float, r: float, pr: float, phi: float, w: float, z: float, u: 
     r1 = (fy_f + fy_r) + r1_rest
     vd = i11 * r1 + i12 * r2
     pd = i21 * r1 + i22 * r2
-    wd = (((s_fl + s_fr) + (s_rl + s_rr)) + fez) * inv_ms - pr * v
+    wd = (((s_fl + s_fr) + (s_rl + s_rr)) + fez) * inv_ms - pr * v + rise
     ud = v * r + ((fx_body + hold) - road) * inv_mt
     if u <= 0.0 and ud < 0.0:
         ud = 0.0  # the brakes hold a stopped car; it never rolls backwards
     ax = ud - v * r
     qd = (
-        b * (s_rl + s_rr) - a * (s_fl + s_fr) - ms_hq * ax + ms_g_hq * th - sx * fez
+        b * (s_rl + s_rr) - a * (s_fl + s_fr) - ms_hq * (ax + slope) + ms_g_hq * level * th
+        - sx * fez
     ) * inv_jq
     return (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
             x_fl, x_fr, x_rl, x_rr)
+
+
+@jit
+def road(g: float, grade: float, bank: float) -> tuple[float, float, float, float]:
+    """Gravity's components on a road of ``grade`` (rad, uphill positive) and ``bank`` (rad,
+    right side down positive), for :func:`_accel`: (slope = g sin(grade), the fore-aft
+    deceleration; lean = g cos(grade) sin(bank), the pull to the lower side; level =
+    cos(grade) cos(bank), the share of g normal to the road; rise = g (1 - level), the weight
+    the springs' static preload no longer carries). Gravity in vehicle axes is
+    (-slope, -lean, -g level); a flat road gives (0, 0, 1, 0) exactly."""
+    cg = math.cos(grade)
+    level = cg * math.cos(bank)
+    return g * math.sin(grade), g * cg * math.sin(bank), level, g * (1.0 - level)
 
 
 @jit
@@ -558,6 +587,9 @@ def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
     v, r, pr, phi, w, z, psi = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
     px, py, u, q, th, aa = x[7], x[8], x[9], x[10], x[11], x[12]
     d0, y0, z0, m0, c0, o0 = u0[0], u0[1], u0[2], u0[3], u0[4], u0[5]
+    # The road changes over metres, a step covers a few centimetres: its mean over the step.
+    slope, lean, level, rise = road(k[_K_G], 0.5 * (u0[_GRADE] + u1[_GRADE]),
+                                    0.5 * (u0[_BANK] + u1[_BANK]))
     dd = u1[0] - d0
     dy = u1[1] - y0
     dz = u1[2] - z0
@@ -601,7 +633,7 @@ def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
 
         # stage 1
         a1, b1, c1, e1, g1, j1 = _accel(k, v, r, pr, phi, w, z, u, q, th, aa, sd_a, cd_a,
-                                       ya, za, ma, oa)[:6]
+                                       ya, za, ma, oa, slope, lean, level, rise)[:6]
         l1 = (ca - aa) * lag
         cp = cos(psi)
         sp = sin(psi)
@@ -620,7 +652,7 @@ def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
         t2 = th + h2 * q
         n2 = aa + h2 * l1
         a2, b2, c2, e2, g2, j2 = _accel(k, v2, r2, p2, f2, w2, z2, u2, k2, t2, n2, sd_m, cd_m,
-                                       ym, zm, mm, om)[:6]
+                                       ym, zm, mm, om, slope, lean, level, rise)[:6]
         l2 = (cm - n2) * lag
         cp = cos(s2)
         sp = sin(s2)
@@ -639,7 +671,7 @@ def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
         t3 = th + h2 * k2
         n3 = aa + h2 * l2
         a3, b3, c3, e3, g3, j3 = _accel(k, v3, r3, p3, f3, w3, z3, u3, k3, t3, n3, sd_m, cd_m,
-                                       ym, zm, mm, om)[:6]
+                                       ym, zm, mm, om, slope, lean, level, rise)[:6]
         l3 = (cm - n3) * lag
         cp = cos(s3)
         sp = sin(s3)
@@ -658,7 +690,7 @@ def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
         t4 = th + hs * k3
         n4 = aa + hs * l3
         a4, b4, c4, e4, g4, j4 = _accel(k, v4, r4, p4, f4, w4, z4, u4, k4, t4, n4, sd_b, cd_b,
-                                       yb, zb, mb, ob)[:6]
+                                       yb, zb, mb, ob, slope, lean, level, rise)[:6]
         l4 = (cb - n4) * lag
         cp = cos(s4)
         sp = sin(s4)
@@ -708,19 +740,24 @@ def _outputs(k, x, u, out) -> None:
     v, r, pr, phi, w, z, psi = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
     px, py, us, q, th, aa = x[7], x[8], x[9], x[10], x[11], x[12]
     delta, fey, fez, mx, mroll = u[0], u[1], u[2], u[3], u[5]
+    grade, bank = u[_GRADE], u[_BANK]
+    slope, lean, level, rise = road(k[_K_G], grade, bank)
     (vd, rd, pd, wd, ud, qd, n_fl, n_fr, n_rl, n_rr, f_fl, f_fr, f_rl, f_rr,
      x_fl, x_fr, x_rl, x_rr) = _accel(k, v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta),
-                                      math.cos(delta), fey, fez, mx, mroll)
+                                      math.cos(delta), fey, fez, mx, mroll, slope, lean,
+                                      level, rise)
     svx, svy, svz = seat_velocity(us, v, w, pr, r, sx, sy, sz, q)
     sax, say, saz = seat_acceleration(us, v, w, pr, r, vd, wd, pd, rd, sx, sy, sz, ud, q, qd)
     ue = us if us > u_low else u_low
     alpha_f = delta - math.atan2(v + a * r + hp * pr, ue)
     alpha_r = -math.atan2(v - b * r + hp * pr, ue)
     # Loads of lifted wheels are reported as 0, as the tyre sees them.
+    # Roll and pitch are the body's attitude to the gravity vertical (what the passenger's
+    # gravity needs): the suspension's angle plus the road's.
     values = (
-        svy, svz, say, saz, phi, pr, pd, r, vd + us * r, v, rd, z, w, wd, psi, px, py, svx,
-        sax, max(n_fl, 0.0), max(n_fr, 0.0), max(n_rl, 0.0), max(n_rr, 0.0),
-        f_fl, f_fr, f_rl, f_rr, alpha_f, alpha_r, us, ud - v * r, th, q, qd,
+        svy, svz, say, saz, phi + bank, pr, pd, r, vd + us * r, v, rd, z, w, wd, psi, px, py,
+        svx, sax, max(n_fl, 0.0), max(n_fr, 0.0), max(n_rl, 0.0), max(n_rr, 0.0),
+        f_fl, f_fr, f_rl, f_rr, alpha_f, alpha_r, us, ud - v * r, th - grade, q, qd,
         x_fl, x_fr, x_rl, x_rr, aa,
     )
     for i in range(len(values)):
@@ -798,10 +835,10 @@ class VehicleModel:
     def derivatives(self, x: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
         """dx/dt in the order of STATE_NAMES for state x and input u (order of INPUT_NAMES)."""
         v, r, pr, phi, w, z, psi, _, _, us, q, th, aa = _as_floats(x, len(STATE_NAMES), "state")
-        delta, fey, fez, mx, ax_cmd, mroll = _inputs(u, "input")
+        delta, fey, fez, mx, ax_cmd, mroll, grade, bank = _inputs(u, "input")
         vd, rd, pd, wd, ud, qd = _accel(
             self._k, v, r, pr, phi, w, z, us, q, th, aa, math.sin(delta), math.cos(delta), fey,
-            fez, mx, mroll,
+            fez, mx, mroll, *road(float(self.params.gravity), grade, bank),
         )[:6]
         cp = math.cos(psi)
         sp = math.sin(psi)

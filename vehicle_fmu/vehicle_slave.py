@@ -76,7 +76,8 @@ _OUTPUTS = {
     "seat_vz": ("m/s", "seat vertical velocity, vehicle axes"),
     "seat_ay": ("m/s2", "seat lateral inertial acceleration, vehicle axes, gravity excluded"),
     "seat_az": ("m/s2", "seat vertical inertial acceleration, vehicle axes, gravity excluded"),
-    "roll": ("rad", "body roll angle (positive right side down)"),
+    "roll": ("rad", "body roll angle to the gravity vertical: suspension roll + road bank "
+             "(positive right side down)"),
     "roll_rate": ("rad/s", "body roll rate"),
     "roll_acc": ("rad/s2", "body roll acceleration"),
     "yaw_rate": ("rad/s", "body yaw rate (positive counter-clockwise from above)"),
@@ -97,7 +98,8 @@ _OUTPUTS = {
     "alpha_r": ("rad", "rear slip angle at the axle centre"),
     "speed": ("m/s", "forward speed U"),
     "long_acc": ("m/s2", "CG longitudinal inertial acceleration dU/dt - V yaw_rate"),
-    "pitch": ("rad", "body pitch angle (positive nose down)"),
+    "pitch": ("rad", "body pitch angle to the level: suspension pitch - road grade (positive "
+              "nose down)"),
     "pitch_rate": ("rad/s", "body pitch rate"),
     "pitch_acc": ("rad/s2", "body pitch acceleration"),
     **{f"fx_{c}": ("N", f"longitudinal force, {c} tyre, wheel axes")
@@ -132,6 +134,8 @@ class Vehicle(CoreSlave):
         Var("ax_cmd", "m/s2", "commanded longitudinal acceleration (0 holds the speed)"),
         Var("roll_moment_cmd", "N.m", "active anti-roll moment on the body about x (both "
             "axles, reacted by the wheels)"),
+        Var("road_grade", "rad", "road grade under the car (positive uphill; 0: level)"),
+        Var("road_bank", "rad", "road bank under the car (positive right side down; 0: level)"),
         Var("seat_tilt_cmd", "rad", "seat roll relative to the body about the tilt axis "
             "(positive right side down)"),
     )

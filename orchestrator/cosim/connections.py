@@ -45,6 +45,23 @@ PASSENGER_TO_VEHICLE: tuple[tuple[str, str], ...] = (
 VEHICLE_TO_DRIVER: tuple[tuple[str, str], ...] = tuple(
     (name, name) for name in ("x", "y", "yaw", "speed", "yaw_rate"))
 DRIVER_COMMANDS: tuple[tuple[str, str], ...] = (("steer", "steer"), ("ax_cmd", "ax_cmd"))
+#: The road under the car (a route that climbs or leans), passed by the driver from its route
+#: table to the vehicle's gravity inputs.
+DRIVER_ROAD: tuple[tuple[str, str], ...] = (("road_grade", "road_grade"),
+                                            ("road_bank", "road_bank"))
+
+
+def driver_links(vehicle_inputs, driver_outputs, road: bool) -> list[tuple[str, str]]:
+    """The (driver output, vehicle input) links: the commands the vehicle takes, and on a road
+    with grade or bank the road's, where both FMUs have the ports (a flat road leaves them
+    out, so its system is the one it was before the ports existed)."""
+    links = DRIVER_COMMANDS + (DRIVER_ROAD if road else ())
+    return [(s, d) for s, d in links if d in vehicle_inputs and s in driver_outputs]
+
+
+def route_climbs(table: str) -> bool:
+    """Whether a route table (CSV text) carries grade and bank columns."""
+    return "grade" in table.split("\n", 1)[0]
 #: String parameters a role needs (the driver's route table, docs/routes.md).
 ROLE_STRINGS: dict[str, tuple[str, ...]] = {"driver": ("route",)}
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from orchestrator.cosim.connections import DRIVER_COMMANDS, VEHICLE_TO_DRIVER
+from orchestrator.cosim.connections import VEHICLE_TO_DRIVER, driver_links, route_climbs
 from orchestrator.cosim.fmu_instance import FmuInstance
 from orchestrator.errors import UserError
 from orchestrator.inputs.route_scenario import CAR_PARAMETERS
@@ -29,8 +29,10 @@ class DriverLink:
                  vehicle_outputs: Sequence[str]) -> None:
         self.fmu = driver
         self.outputs = [v.name for v in driver.md.modelVariables if v.causality == "output"]
+        vehicle_inputs = [v.name for v in vehicle.md.modelVariables if v.causality == "input"]
+        links = driver_links(vehicle_inputs, self.outputs, route_climbs(scenario.route.table))
         #: The vehicle inputs the driver commands, in the order of :meth:`step`'s result.
-        self.vehicle_inputs = [d for _, d in DRIVER_COMMANDS if d in vehicle.variables]
+        self.vehicle_inputs = [d for _, d in links]
         index = {n: i for i, n in enumerate(vehicle_outputs)}
         missing = [s for s, _ in VEHICLE_TO_DRIVER if s not in index]
         if missing:
@@ -38,7 +40,7 @@ class DriverLink:
                             "the driver needs")
         self._src = [index[s] for s, _ in VEHICLE_TO_DRIVER]
         out = {n: i for i, n in enumerate(self.outputs)}
-        self._cmd = [out[s] for s, d in DRIVER_COMMANDS if d in vehicle.variables]
+        self._cmd = [out[s] for s, _ in links]
         var = driver.variables.get("route")
         if var is None or var.type != "String":
             raise UserError(f"{driver.path.name} has no String parameter 'route' for the "

@@ -179,13 +179,18 @@ def _source(scenario: Scenario, fmu_dir: Path) -> tuple[str, Path, bytes, dict[s
     return "commands", path, with_resource(path, COMMANDS_TABLE, command_table(scenario)), params
 
 
-def _source_links(source: str, vehicle_inputs: set[str], speed: bool) -> list[Link]:
+def _source_links(source: str, vehicle_inputs: set[str], scenario: Scenario,
+                  path: Path) -> list[Link]:
     if source == "driver":
+        from fmpy import read_model_description
+
+        driver_outputs = {v.name for v in read_model_description(str(path)).modelVariables
+                          if v.causality == "output"}
         links = [Link("vehicle", s, "driver", d) for s, d in conn.VEHICLE_TO_DRIVER]
-        return links + [Link("driver", s, "vehicle", d) for s, d in conn.DRIVER_COMMANDS
-                        if d in vehicle_inputs]
+        return links + [Link("driver", s, "vehicle", d) for s, d in conn.driver_links(
+            vehicle_inputs, driver_outputs, conn.route_climbs(scenario.route.table))]
     links = [Link("commands", "steer", "vehicle", "steer")]
-    if speed:
+    if scenario.speed is not None:
         links += [Link("vehicle", "speed", "commands", "speed"),
                   Link("commands", "ax_cmd", "vehicle", "ax_cmd")]
     return links
@@ -225,7 +230,7 @@ def build_system(scenario: Scenario, fmu_dir: Path | None = None, build: bool = 
         fmus = {source: path, **fmus}
         payload[source] = data
         params[source] = values
-        links += _source_links(source, vehicle_inputs, scenario.speed is not None)
+        links += _source_links(source, vehicle_inputs, scenario, path)
         outputs.append(("vehicle", "speed"))
         if source == "driver":
             outputs.append(("driver", "tracking_error"))
