@@ -9,7 +9,7 @@ point sources (CSV, GPX) go through a cubic spline whose derivatives give them
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,13 +26,28 @@ DEFAULT_DS = 1.0
 @dataclass(frozen=True)
 class CentreLine:
     """Samples of a centre line; s increasing from 0 (m), heading in rad (x-axis = 0, left
-    positive), curvature in 1/m (left turn positive)."""
+    positive), curvature in 1/m (left turn positive), grade in rad (positive uphill in the
+    driving direction, atan(dz/ds)) and bank in rad (positive: the road falls to the right
+    of the driving direction, ISO 8855 roll sign). Grade and bank default to zeros (a flat
+    road: segments, CSV, a GPX track without elevation)."""
 
     s: Array
     x: Array
     y: Array
     heading: Array
     curvature: Array
+    grade: Array | None = None
+    bank: Array | None = None
+
+    def __post_init__(self) -> None:
+        # Frozen: fill the defaults in place, so every line carries all seven arrays.
+        for name in ("grade", "bank"):
+            value = getattr(self, name)
+            filled = np.zeros_like(self.s, dtype=float) if value is None else np.asarray(
+                value, float)
+            if filled.shape != np.shape(self.s):
+                raise ValueError(f"{name} has {filled.size} samples, s has {np.size(self.s)}")
+            object.__setattr__(self, name, filled)
 
     @property
     def length(self) -> float:
@@ -44,22 +59,33 @@ class CentreLine:
         s = np.linspace(0.0, self.length, n)
         heading = np.interp(s, self.s, np.unwrap(self.heading))
         return CentreLine(s, np.interp(s, self.s, self.x), np.interp(s, self.s, self.y),
-                          heading, np.interp(s, self.s, self.curvature))
+                          heading, np.interp(s, self.s, self.curvature),
+                          np.interp(s, self.s, self.grade), np.interp(s, self.s, self.bank))
 
     def anchored(self) -> CentreLine:
         """Moved and turned so it starts at the origin heading along x (where the vehicle
         model starts)."""
         c, sn = math.cos(self.heading[0]), math.sin(self.heading[0])
         dx, dy = self.x - self.x[0], self.y - self.y[0]
-        return CentreLine(self.s, c * dx + sn * dy, -sn * dx + c * dy,
-                          np.unwrap(self.heading) - self.heading[0], self.curvature)
+        return replace(self, x=c * dx + sn * dy, y=-sn * dx + c * dy,
+                       heading=np.unwrap(self.heading) - self.heading[0])
 
     def concatenated(self, other: CentreLine) -> CentreLine:
-        """This line followed by ``other`` (whose s restarts at 0 where this one ends)."""
+        """This line followed by ``other`` (whose s restarts at 0 where this one ends); the
+        other's heading is shifted by whole turns to continue this one's."""
         tail = slice(1, None) if math.isclose(other.s[0], 0.0) and len(other.s) > 1 else slice(None)
+        turns = 2 * math.pi * round((self.heading[-1] - other.heading[0]) / (2 * math.pi))
         return CentreLine(*(np.concatenate([a, b[tail]]) for a, b in (
             (self.s, other.s + self.length), (self.x, other.x), (self.y, other.y),
-            (self.heading, other.heading), (self.curvature, other.curvature))))
+            (self.heading, other.heading + turns), (self.curvature, other.curvature),
+            (self.grade, other.grade), (self.bank, other.bank))))
+
+    def reversed(self) -> CentreLine:
+        """The same line driven the other way: s from the far end, heading turned by pi, and
+        curvature, grade and bank change sign (left and right, up and down swap)."""
+        return CentreLine(self.length - self.s[::-1], self.x[::-1].copy(), self.y[::-1].copy(),
+                          self.heading[::-1] + math.pi, -self.curvature[::-1],
+                          -self.grade[::-1], -self.bank[::-1])
 
 
 def clothoid(x0: float, y0: float, heading0: float, kappa0: float, kappa1: float,

@@ -2,26 +2,28 @@
 (and, for a timed GPX track, the recorded speeds).
 
 Sources: segments of a scenario's ``[route]`` table, a CSV of x/y points (m), a GPX track
-(gpxpy, projected with pyproj), an ASAM OpenDRIVE file (plan view, xml.etree). A bad source
-raises :class:`RouteError` naming the segment, row or element and the fix.
+(gpxpy, projected with pyproj; heights smoothed into grade), an ASAM OpenDRIVE network
+(:mod:`routes.opendrive`, re-exported here: roads, junctions, lanes, elevation and
+superelevation). A bad source raises :class:`RouteError` naming the segment, row or element
+and the fix.
 """
 
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .errors import RouteError
 from .geometry import DEFAULT_DS, GPS_SMOOTHING, Array, CentreLine, clothoid, from_points
+from .opendrive import read_network, read_xodr
 
-
-class RouteError(ValueError):
-    """A route source that cannot be read; the message names the place and the fix."""
+__all__ = ["RouteError", "Track", "read_csv", "read_gpx", "read_segments", "read_xodr",
+           "read_network"]
 
 
 # -- segments ---------------------------------------------------------------------------------
@@ -132,10 +134,34 @@ def project_local(lat: Array, lon: Array) -> tuple[Array, Array]:
     return np.asarray(east, float), np.asarray(north, float)
 
 
+#: Wavelength (m) below which GPS elevation is smoothed before it is differentiated into
+#: grade: phone and GPS heights scatter by 5-10 m from fix to fix, while roads change grade
+#: over vertical curves of 100 m and more (design crest/sag curves at 50 km/h and above).
+ELEVATION_SMOOTHING = 100.0
+
+
+def smoothed_grade(station: Array, elevation: Array, s: Array,
+                   smooth: float = ELEVATION_SMOOTHING) -> Array:
+    """Grade (rad, atan dz/ds) at the stations ``s`` (m) of heights ``elevation`` (m) at
+    ``station`` (m): a smoothing spline in distance (penalty lam = h (smooth / 2 pi)^4, h the
+    mean point spacing, as :func:`routes.geometry.from_points`) differentiated; the spline is
+    zero-phase (no lag along the road), unlike a causal filter."""
+    from scipy.interpolate import make_smoothing_spline
+
+    keep = np.concatenate([[True], np.diff(station) > 1e-6])
+    u, z = station[keep], elevation[keep]
+    if len(u) < 5:
+        return np.zeros_like(s)
+    lam = u[-1] / (len(u) - 1) * (smooth / (2 * math.pi)) ** 4
+    spline = make_smoothing_spline(u, z, lam=lam)
+    return np.arctan(spline(np.clip(s, u[0], u[-1]), 1))
+
+
 def read_gpx(path: Path, smooth: float = GPS_SMOOTHING, ds: float = DEFAULT_DS) -> Track:
     """Every track point of a GPX file in order, projected to metres and smoothed (``smooth``
     in m, see :func:`routes.geometry.from_points`); speeds
-    from the time stamps when every point has one (a centred moving mean over 5 s)."""
+    from the time stamps when every point has one (a centred moving mean over 5 s); grade
+    from the heights (``<ele>``) when every point has one (:func:`smoothed_grade`), else 0."""
     import gpxpy
     import gpxpy.gpx
 
@@ -156,6 +182,11 @@ def read_gpx(path: Path, smooth: float = GPS_SMOOTHING, ds: float = DEFAULT_DS) 
         line = from_points(east, north, smooth=smooth, ds=ds)
     except ValueError as exc:
         raise RouteError(f"{path}: {exc}") from None
+    raw = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(east), np.diff(north)))])
+    station = raw * (line.length / raw[-1])  # smoothing shortens the raw zig-zag a little
+    elevation = [p.elevation for p in points]
+    if all(e is not None for e in elevation):
+        line = replace(line, grade=smoothed_grade(station, np.array(elevation, float), line.s))
     times = [p.time for p in points]
     if any(t is None for t in times):
         return Track(line)
@@ -164,159 +195,8 @@ def read_gpx(path: Path, smooth: float = GPS_SMOOTHING, ds: float = DEFAULT_DS) 
         row = int(np.argmax(np.diff(t) <= 0)) + 2
         raise RouteError(f"{path}: time does not increase at track point {row}; remove "
                          "duplicated points or the time stamps")
-    raw = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(east), np.diff(north)))])
-    station = raw * (line.length / raw[-1])  # smoothing shortens the raw zig-zag a little
     window = max(1, int(round(5.0 / np.median(np.diff(t)))))
     v_raw = np.gradient(station, t)
     kernel = np.ones(window) / window
     v = np.convolve(np.pad(v_raw, window // 2, mode="edge"), kernel, mode="valid")[:len(t)]
     return Track(line, station, v)
-
-
-# -- OpenDRIVE -------------------------------------------------------------------------------
-
-_XODR_KINDS = ("line", "arc", "spiral", "poly3", "paramPoly3")
-
-
-def _attr(el: ET.Element, name: str, where: str) -> float:
-    value = el.get(name)
-    try:
-        return float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise RouteError(f"{where}: attribute {name}={value!r} is missing or not a "
-                         "number") from None
-
-
-def _parametric(x0: float, y0: float, hdg: float, length: float, p_end: float,
-                fu: Callable[[Array, int], Array], fv: Callable[[Array, int], Array],
-                ds: float) -> CentreLine:
-    """A curve given as local u(p), v(p) (u along ``hdg``) resampled by arc length."""
-    fine = np.linspace(0.0, p_end, max(200, int(8 * length / ds)))
-    du, dv = fu(fine, 1), fv(fine, 1)
-    speed = np.hypot(du, dv)
-    arc = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(fine))])
-    n = max(2, int(math.ceil(length / ds)) + 1)
-    s = np.linspace(0.0, min(length, arc[-1]), n)
-    p = np.interp(s, arc, fine)
-    u, v, du, dv, ddu, ddv = fu(p, 0), fv(p, 0), fu(p, 1), fv(p, 1), fu(p, 2), fv(p, 2)
-    c, sn = math.cos(hdg), math.sin(hdg)
-    kappa = (du * ddv - dv * ddu) / np.hypot(du, dv) ** 3
-    return CentreLine(s, x0 + c * u - sn * v, y0 + sn * u + c * v,
-                      hdg + np.unwrap(np.arctan2(dv, du)), kappa)
-
-
-def _cubic(a: float, b: float, c: float, d: float) -> Callable[[Array, int], Array]:
-    def f(p: Array, order: int) -> Array:
-        if order == 0:
-            return a + p * (b + p * (c + p * d))
-        if order == 1:
-            return b + p * (2 * c + 3 * d * p)
-        return 2 * c + 6 * d * p
-
-    return f
-
-
-def _geometry(geo: ET.Element, where: str, ds: float) -> CentreLine:
-    shapes = list(geo)
-    if len(shapes) != 1 or shapes[0].tag not in _XODR_KINDS:
-        tags = ", ".join(f"<{el.tag}>" for el in shapes) or "nothing"
-        raise RouteError(f"{where}: contains {tags}; supported plan-view elements are "
-                         f"{', '.join('<' + k + '>' for k in _XODR_KINDS)}")
-    shape = shapes[0]
-    where = f"{where} <{shape.tag}>"
-    x0, y0, hdg, length = (_attr(geo, k, where) for k in ("x", "y", "hdg", "length"))
-    if not length > 0:
-        raise RouteError(f"{where}: length must be > 0 m")
-    if shape.tag == "line":
-        return clothoid(x0, y0, hdg, 0.0, 0.0, length, ds)
-    if shape.tag == "arc":
-        k = _attr(shape, "curvature", where)
-        return clothoid(x0, y0, hdg, k, k, length, ds)
-    if shape.tag == "spiral":
-        return clothoid(x0, y0, hdg, _attr(shape, "curvStart", where),
-                        _attr(shape, "curvEnd", where), length, ds)
-    if shape.tag == "poly3":
-        a, b, c, d = (_attr(shape, k, where) for k in "abcd")
-        return _parametric(x0, y0, hdg, length, length, _cubic(0.0, 1.0, 0.0, 0.0),
-                           _cubic(a, b, c, d), ds)
-    coeffs = {k: _attr(shape, k, where) for k in
-              ("aU", "bU", "cU", "dU", "aV", "bV", "cV", "dV")}
-    p_range = shape.get("pRange", "normalized")
-    if p_range not in ("normalized", "arcLength"):
-        raise RouteError(f"{where}: pRange={p_range!r} must be normalized or arcLength")
-    return _parametric(x0, y0, hdg, length, 1.0 if p_range == "normalized" else length,
-                       _cubic(*(coeffs[k + "U"] for k in "abcd")),
-                       _cubic(*(coeffs[k + "V"] for k in "abcd")), ds)
-
-
-def _road_line(road: ET.Element, where: str, ds: float) -> CentreLine:
-    plan = road.find("planView")
-    if plan is None or not list(plan):
-        raise RouteError(f"{where}: has no <planView> geometry")
-    line: CentreLine | None = None
-    for j, geo in enumerate(plan, start=1):
-        if geo.tag != "geometry":
-            raise RouteError(f"{where} <planView>: element <{geo.tag}> is not supported "
-                             "(only <geometry>)")
-        part = _geometry(geo, f"{where} <geometry> {j}", ds)
-        line = part if line is None else line.concatenated(part)
-    assert line is not None
-    return line
-
-
-def _chain(roads: list[ET.Element], path: Path) -> list[ET.Element]:
-    """The roads in driving order: from the one nobody links to, along successor links."""
-    by_id = {r.get("id"): r for r in roads}
-    successor: dict[str, str] = {}
-    for r in roads:
-        link = r.find("link/successor")
-        if link is None:
-            continue
-        where = f"{path}: road {r.get('id')} <link><successor>"
-        if link.get("elementType", "road") != "road":
-            raise RouteError(f"{where}: elementType={link.get('elementType')!r} is not "
-                             "supported; only road-to-road links (no junctions) can be chained")
-        if link.get("contactPoint", "start") != "start":
-            raise RouteError(f"{where}: contactPoint={link.get('contactPoint')!r} is not "
-                             "supported; the next road must be entered at its start")
-        if link.get("elementId") not in by_id:
-            raise RouteError(f"{where}: elementId={link.get('elementId')!r} names no road in "
-                             "the file")
-        successor[r.get("id")] = link.get("elementId")
-    if len(roads) == 1:
-        return roads
-    heads = [r for r in roads if r.get("id") not in successor.values()]
-    if len(heads) != 1:
-        raise RouteError(f"{path}: {len(roads)} roads that successor links do not join into "
-                         "one chain; link each road to the next (<link><successor "
-                         "elementType=\"road\" elementId=...>)")
-    order, rid = [], heads[0].get("id")
-    while rid is not None and len(order) <= len(roads):
-        order.append(by_id[rid])
-        rid = successor.get(rid)
-    if len(order) != len(roads):
-        raise RouteError(f"{path}: successor links leave roads out of the chain or loop")
-    return order
-
-
-def read_xodr(path: Path, ds: float = DEFAULT_DS) -> CentreLine:
-    """The reference line of an OpenDRIVE road, or of several joined by successor links
-    (plan view only: elevation, lanes and lane offsets are not read)."""
-    path = Path(path)
-    if not path.is_file():
-        raise RouteError(f"route file {path} does not exist")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise RouteError(f"{path}: not well-formed XML ({exc})") from None
-    if root.tag != "OpenDRIVE":
-        raise RouteError(f"{path}: the root element is <{root.tag}>, not <OpenDRIVE>")
-    roads = root.findall("road")
-    if not roads:
-        raise RouteError(f"{path}: no <road> element")
-    line: CentreLine | None = None
-    for road in _chain(roads, path):
-        part = _road_line(road, f"{path}: road {road.get('id')}", ds)
-        line = part if line is None else line.concatenated(part)
-    assert line is not None
-    return line

@@ -184,6 +184,30 @@ def test_shipped_rides_tracking_error_below_0_3_m(path, fmu_dir):
         assert r.df["long_acc"].min() > -1.15 * 3.5 and r.df["long_acc"].max() < 1.15 * 2.0
 
 
+@pytest.mark.parametrize("roads", [None, ["2", "0"], ["0", "2"]],
+                         ids=["merge", "fabriksgatan-2-0", "fabriksgatan-0-2-backwards"])
+def test_networks_are_driven_along_the_chosen_lane(roads, fmu_dir):
+    """The shipped merge (roads 1 > 10 > 2 through a junction, road 2 backwards, climbing and
+    banked) and esmini's Fabriksgatan crossing (through its junction, both ways) are driven
+    within 0.3 m of the lane's centre after the first 20 m; the road's grade and bank reach
+    the vehicle."""
+    s = load(ROOT / "scenarios" / "merge-network.toml").replace(
+        passenger_fmu="PassengerRigid.fmu")
+    if roads is not None:
+        data = read_toml(ROOT / "scenarios" / "merge-network.toml", "scenario")
+        data["route"] = {"source": "xodr", "file": "routes/fabriksgatan.xodr", "roads": roads,
+                         "speed": "comfort", "style": "cautious", "max_speed_kmh": 40.0}
+        s = from_dict(data, str(ROOT / "scenarios" / "merge-network.toml")).replace(
+            passenger_fmu="PassengerRigid.fmu")
+    r = run_scenario(s, fmu_dir)
+    after = r.df["station"] > 20.0
+    worst = float(np.abs(r.df.loc[after, "tracking_error"].to_numpy()).max())
+    assert worst < 0.3, worst
+    if roads is None:
+        assert r.df["road_grade"].max() == pytest.approx(0.030, abs=0.002)
+        assert r.df["road_bank"].max() == pytest.approx(0.040, abs=0.002)
+
+
 def test_route_scenarios_refuse_the_reference_and_the_exports(tmp_path):
     from orchestrator.analysis.reference import run_reference
     from orchestrator.exports.ssp import export_ssp

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -81,10 +81,12 @@ def role_parameters(scenario: Scenario) -> dict[str, dict[str, float]]:
             **({"controller": dict(scenario.controller)} if scenario.controller_fmu else {})}
 
 
-def output_columns(out_names: Mapping[str, list[str]]) -> dict[str, dict[str, str]]:
+def output_columns(out_names: Mapping[str, list[str]],
+                   recorded: Sequence[str] = ()) -> dict[str, dict[str, str]]:
     """Result column of each role's outputs: the output name, or ``role.name`` where two
-    roles share it (or it is ``time`` or ``steer``, which the master records itself)."""
-    count = {"time": 1, "steer": 1, "ax_cmd": 1}
+    roles share it (or it is ``time``, ``steer``, ``ax_cmd`` or another of the vehicle's
+    commands ``recorded``, which the master records itself)."""
+    count = dict.fromkeys(("time", "steer", "ax_cmd", *recorded), 1)
     for names in out_names.values():
         for n in names:
             count[n] = count.get(n, 0) + 1
@@ -316,7 +318,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     # is fed back, so the car starts at its own static equilibrium.
     rest = [yp[i] for i in pv_src]
 
-    columns = ["time", *v_cmds] + [c for cols in output_columns(out_names).values()
+    columns = ["time", *v_cmds] + [c for cols in output_columns(out_names, v_cmds).values()
                                    for c in cols.values()] + (ctl.columns if ctl else [])
     yc = ctl.row() if ctl else []
     extra: list[float] = []

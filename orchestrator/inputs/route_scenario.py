@@ -7,6 +7,11 @@
     segments = [{type = "straight", length = 100.0},
                 {type = "arc", length = 157.1, radius = 100.0}]   # source = "segments"
     file = "roads/country.xodr"  # csv | gpx | xodr, relative to the scenario
+    roads = ["1", "2"]         # xodr: OpenDRIVE road ids in driving order (default: the
+                               #       successor chain); connecting roads found in junctions
+    lane = -1                  # xodr: OpenDRIVE lane id in the driving direction on the first
+                               #       road (default: its first driving lane on the right;
+                               #       0: the reference line)
     smooth_m = 0.0             # csv/gpx: smoothing wavelength (m); gpx default 30, csv 0
     speed = "comfort"          # comfort | constant | recorded (gpx) | table
     style = "cautious"         # comfort shorthand: cautious (1.5 m/s2) or sporty (3 m/s2)
@@ -50,7 +55,9 @@ SPEEDS = ("comfort", "constant", "recorded", "table")
 STYLES = {"cautious": 1.5, "sporty": 3.0}
 _KEYS = {"source", "segments", "file", "smooth_m", "speed", "style", "lat_acc", "accel", "decel",
          "jerk", "max_speed_kmh", "start_speed_kmh", "end_speed_kmh", "stops_m", "speed_kmh",
-         "speed_file", "ds", "driver"}
+         "speed_file", "ds", "driver", "roads", "lane"}
+#: Keys only an OpenDRIVE network has (roads to drive, a lane to keep).
+_XODR_KEYS = ("roads", "lane")
 
 
 @dataclass(frozen=True)
@@ -93,30 +100,53 @@ def _path(source: str, base: Path | None, value: Any, key: str = "file") -> Path
     return path if path.is_absolute() or base is None else base / path
 
 
+def xodr_choice(table: Mapping[str, Any], source: str) -> tuple[list[str] | None, int | None]:
+    """``roads`` (OpenDRIVE road ids, in driving order) and ``lane`` (an OpenDRIVE lane id in
+    the driving direction; 0 the reference line) of an OpenDRIVE route, None when absent."""
+    kind = table.get("source")
+    given = [k for k in _XODR_KEYS if k in table]
+    if given and kind != "xodr":
+        raise _err(source, given[0], f"is an OpenDRIVE key (source = \"xodr\"); a {kind!r} "
+                   "route has one line and no lanes: remove it")
+    roads = table.get("roads")
+    if roads is not None and (not isinstance(roads, list) or not roads
+                              or not all(isinstance(r, str) and r for r in roads)):
+        raise _err(source, "roads", f"= {roads!r} must be a non-empty list of OpenDRIVE road "
+                   "ids as strings, in driving order, e.g. [\"1\", \"2\"]")
+    lane = table.get("lane")
+    if lane is not None and (isinstance(lane, bool) or not isinstance(lane, int)):
+        raise _err(source, "lane", f"= {lane!r} must be an OpenDRIVE lane id (an integer: -1 "
+                   "the first lane right of the reference line, 0 the reference line)")
+    return roads, lane
+
+
 def read_line(table: Mapping[str, Any], source: str, base: Path | None):
-    """(centre line, recorded speeds or None) of the route table's source."""
+    """(centre line, recorded speeds or None, description) of the route table's source."""
     from routes import readers
 
     kind = table.get("source")
     if kind not in SOURCES:
         raise _err(source, "source", f"= {kind!r} must be one of {', '.join(SOURCES)}")
+    roads, lane = xodr_choice(table, source)
+    described = f"{kind} {table.get('file', '')}".strip()
     ds = _num(source, "ds", table.get("ds", 1.0))
     try:
         if kind == "segments":
             if "segments" not in table or not isinstance(table["segments"], list):
                 raise _err(source, "segments", "must be a list of {type, length, ...} tables")
-            return readers.read_segments(table["segments"], ds), None
+            return readers.read_segments(table["segments"], ds), None, described
         path = _path(source, base, table.get("file"))
         read_text(path, "route file", empty_ok=False)  # folder, binary, not UTF-8, empty
         if kind == "csv":
             return readers.read_csv(path, _num(source, "smooth_m", table.get("smooth_m", 0.0),
-                                               positive=False), ds), None
+                                               positive=False), ds), None, described
         if kind == "gpx":
             track = readers.read_gpx(path, _num(source, "smooth_m", table.get(
                 "smooth_m", readers.GPS_SMOOTHING), positive=False), ds)
             recorded = None if track.speed is None else (track.speed_s, track.speed)
-            return track.line, recorded
-        return readers.read_xodr(path, ds), None
+            return track.line, recorded, described
+        network = readers.read_network(path, ds, roads, lane)
+        return network.line, None, f"{described}: {network.describe()}"
     except readers.RouteError as exc:
         raise UserError(f"{source or 'scenario'}: [route] {exc}") from None
 
@@ -221,7 +251,7 @@ def parse_route(value: Any, source: str, base: Path | None,
         if key not in _KEYS:
             raise UserError(f"{source or 'scenario'}: unknown key [route] {key!r}; known keys: "
                             f"{', '.join(sorted(_KEYS))}")
-    line, recorded = read_line(value, source, base)
+    line, recorded, described = read_line(value, source, base)
     line = line.anchored().resampled(_num(source, "ds", value.get("ds", 1.0)))
     profile = speed_profile(value, line, recorded, source, base)
     driver = value.get("driver", {})
@@ -242,12 +272,12 @@ def parse_route(value: Any, source: str, base: Path | None,
     if not isinstance(fmu, str) or not fmu.endswith(".fmu"):
         raise _err(source, "driver.fmu", f"must be the path of an .fmu file, not {fmu!r}")
     table = RouteTable(line.s, line.x, line.y, line.heading, line.curvature, profile.speed,
-                       profile.accel)
+                       profile.accel, grade=line.grade, bank=line.bank)
     # The policy's travel time plus the driver's dwell at each stop (speed 0 in the table).
     dwell = DriverParams(**params).stop_dwell * int(np.sum(profile.speed < 1e-3))
     return RouteSpec(table.to_text(), line.length, profile.travel_time() + dwell,
                      float(profile.speed[0]), lateral_band(line.s, profile.speed, line.curvature),
-                     f"{value.get('source')} {value.get('file', '')}".strip(), fmu, params)
+                     described, fmu, params)
 
 
 def apply_route(data: Mapping[str, Any], kwargs: dict[str, Any], source: str) -> None:
