@@ -200,7 +200,7 @@ def test_a_hand_wheel_angle_beyond_lock_asks_for_the_ratio(tmp_path: Path) -> No
     with pytest.raises(UserError, match=r"line 201: the hand-wheel angle 90.0 deg / "
                                         r"steering_ratio = 1 is beyond a road wheel's lock"):
         _load(tmp_path, log, mode="vehicle", steering_ratio=1.0, columns=columns,
-              speed_unit="m/s")
+              speed_unit="m/s", steering_offset=0.0, can_lag_s=0.0)
 
 
 def test_motion_replay_refuses_vehicle_model_keys_and_a_longer_duration(
@@ -259,6 +259,8 @@ def test_shipped_log_is_repaired_with_counts() -> None:
 def _vehicle_replay(folder: Path, ratio: float) -> dict:
     recording = {"file": "log.csv", "mode": "vehicle", "time": "t", "axes": "forward-right-down",
                  "accel_unit": "g", "gyro_unit": "deg/s", "steering_ratio": ratio,
+                 # The known calibration: the exact check stays exact (auto: test_recorded_real)
+                 "steering_offset": 0.0, "can_lag_s": 0.0, "speed_cutoff_hz": 0.0,
                  "sensor_position": [0.35, 0.0, 0.25], "rest_s": 2.0,
                  "columns": rs.RECORDING_COLUMNS}
     s = from_dict({"name": "replay", "step": 0.02, "output_interval": 0.02,
@@ -304,6 +306,7 @@ def test_motion_replay_of_a_rigid_passenger_ride_gives_its_msi(fmu_dir: Path,
         "recording": {"file": "log.csv", "mode": "motion", "time": "t",
                       "axes": "forward-right-down", "accel_unit": "g", "gyro_unit": "deg/s",
                       "sensor_position": [0.6, 0.2, 0.3], "tilt": [3.0, -2.0], "rest_s": 0.0,
+                      "gyro_bias": [0.0, 0.0, 0.0], "can_lag_s": 0.0, "speed_cutoff_hz": 0.0,
                       "columns": rs.RECORDING_COLUMNS}}, source=str(tmp_path / "r.toml")),
         fmu_dir)
     assert direct.summary["msi_final"] > 2.0

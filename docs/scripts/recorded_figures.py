@@ -21,8 +21,14 @@ ROOT = Path(__file__).resolve().parents[2]
 CHANNELS = ("yaw_rate", "lat_acc", "roll_rate", "long_acc")
 
 
+#: The calibration of the model's own drives, known exactly: the figures show the replay, not
+#: the estimators (tests/test_recorded_real.py checks those).
+KNOWN = {"steering_offset": 0.0, "can_lag_s": 0.0, "speed_cutoff_hz": 0.0}
+
+
 def _row(label: str, s: dict) -> str:
-    cells = [f"{s[f'replay_{c}_corr']:.7f} / {s[f'replay_{c}_rms_error']:.3g}" for c in CHANNELS]
+    cells = [f"{s[f'replay_{c}_raw_corr']:.7f} / {s[f'replay_{c}_raw_rms_error']:.3g}"
+             for c in CHANNELS]
     return f"| {label} | " + " | ".join(cells) + " |"
 
 
@@ -38,7 +44,7 @@ def vehicle_replays(folder: Path) -> list[str]:
         s = from_dict({"name": "replay", "step": 0.02, "output_interval": 0.02, "recording": {
             "file": "log.csv", "mode": "vehicle", "time": "t", "axes": "forward-right-down",
             "accel_unit": "g", "gyro_unit": "deg/s", "steering_ratio": ratio,
-            "sensor_position": list(sensor.position), "rest_s": 2.0,
+            "sensor_position": list(sensor.position), "rest_s": 2.0, **KNOWN,
             "columns": rs.RECORDING_COLUMNS}}, source=str(folder / "r.toml"))
         rows.append(_row(label, run_scenario(s).summary))
     shipped = run_scenario(ROOT / "scenarios" / "recorded-vehicle.toml").summary
@@ -58,7 +64,8 @@ def motion_replays(folder: Path) -> list[str]:
     replay = run_scenario(from_dict({"name": "replay", **common, "recording": {
         "file": "log.csv", "mode": "motion", "time": "t", "axes": "forward-right-down",
         "accel_unit": "g", "gyro_unit": "deg/s", "sensor_position": [0.6, 0.2, 0.3],
-        "tilt": [3.0, -2.0], "rest_s": 0.0, "columns": rs.RECORDING_COLUMNS}},
+        "tilt": [3.0, -2.0], "rest_s": 0.0, "gyro_bias": [0.0, 0.0, 0.0],
+        "columns": rs.RECORDING_COLUMNS}},
         source=str(folder / "r.toml")))
     late = direct.df["time"] > 5.0
     errs = {c: float(np.abs(replay.df[c] - direct.df[c])[late].max())

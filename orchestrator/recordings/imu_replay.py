@@ -1,5 +1,6 @@
-r"""A recorded IMU in vehicle axes: mounting tilt and gyro bias from the rest at the start,
-angular acceleration, roll and pitch, the RecordedVehicle's motion table, and the comparison
+r"""A recorded IMU in vehicle axes: mounting tilt and gyro bias (from the rest at the start,
+given, or from the drive: orchestrator.recordings.calibration), angular acceleration, roll
+and pitch, the RecordedVehicle's motion table, and the comparison
 of a vehicle-level replay with the recording (docs/recorded.md).
 
 Tilt. An IMU mounted with roll phi_m and pitch theta_m in a level car at rest reads the
@@ -9,7 +10,11 @@ gives phi_m = atan2(f_y, f_z) and theta_m = atan2(-f_x, hypot(f_y, f_z)); the re
 rotated into vehicle axes by R = R_z(0) R_y(theta_m) R_x(phi_m) (scipy Rotation, intrinsic
 Z-Y-X). At rest the accelerometer's bias cannot be told from a tilt (both shift the mean), so
 it is taken as tilt; a yaw misalignment is not observable at rest and is assumed zero. The
-gyro's bias is its mean over the rest window.
+gyro's bias is its mean over the rest window. Without a rest window both come from the drive
+(orchestrator.recordings.calibration).
+
+The comparison of a vehicle-level replay is made in the model's band (both signals low-passed
+at compare_cutoff_hz, zero phase, orchestrator.recordings.estimates.lowpass) and raw.
 
 Angular acceleration: Savitzky-Golay derivative (scipy.signal.savgol_filter, quadratic,
 window ``derivative_window_s``) of the angular velocity on the communication grid.
@@ -35,6 +40,7 @@ import pandas as pd
 
 from orchestrator.errors import UserError
 from orchestrator.recordings import recorded_log as rl
+from orchestrator.recordings.estimates import lowpass
 
 #: Largest speed (m/s) and gyro scatter (rad/s, standard deviation) of a car "at rest".
 REST_SPEED = 0.3
@@ -78,13 +84,9 @@ def mounting(spec: Any, log: rl.RecordedLog) -> tuple[Any, np.ndarray, tuple[flo
     in deg)."""
     from scipy.spatial.transform import Rotation
 
-    if spec.tilt is not None:
-        roll, pitch = (math.radians(a) for a in spec.tilt)
-    else:
-        fx, fy, fz = (_rest(spec, log, ch).mean() for ch in rl.ACCEL)
-        roll, pitch = math.atan2(fy, fz), math.atan2(-fx, math.hypot(fy, fz))
-    bias = (np.array([_rest(spec, log, ch).mean() for ch in rl.GYRO]) if spec.rest_s > 0
-            else np.zeros(3))
+    cal = spec.calibration()  # given, from the rest window, or from the drive
+    roll, pitch = (math.radians(a.value) for a in cal.tilt)
+    bias = np.array([b.value for b in cal.bias])
     rot = Rotation.from_euler("ZYX", [0.0, pitch, roll])
     return rot, bias, (math.degrees(roll), math.degrees(pitch))
 
@@ -140,7 +142,7 @@ def motion_table(spec: Any, log: rl.RecordedLog, duration: float, h: float) -> A
 
     f, w = body_imu(spec, log, times)
     dw = derivative(w, h, spec.derivative_window_s)
-    speed = log.channels["speed"].at(times) if "speed" in log.channels else None
+    speed = spec.calibration().speed_at(times) if "speed" in log.channels else None
     f_cg = transfer(f, w, dw, -np.asarray(spec.sensor_position))
     roll, pitch = attitude(f_cg, w, speed, h, spec.attitude_time_constant_s)
     return MotionTable(np.column_stack([
@@ -150,10 +152,10 @@ def motion_table(spec: Any, log: rl.RecordedLog, duration: float, h: float) -> A
 def mounting_summary(spec: Any, log: rl.RecordedLog) -> dict[str, Any]:
     """The tilt and gyro bias used, and the repair notes, for summary.json."""
     out: dict[str, Any] = {"recording_mode": spec.mode, "recording_notes": list(log.notes)}
-    if spec.has_imu:
-        _, bias, (roll, pitch) = mounting(spec, log)
-        out.update({"recording_tilt_roll_deg": roll, "recording_tilt_pitch_deg": pitch,
-                    "recording_gyro_bias_deg_s": [math.degrees(b) for b in bias]})
+    summary = spec.calibration().summary()
+    if not spec.has_imu:
+        summary = {k: v for k, v in summary.items() if "tilt" not in k and "bias" not in k}
+    out.update(summary)
     return out
 
 
@@ -191,26 +193,71 @@ def compare(df: pd.DataFrame, scenario: Any) -> tuple[dict[str, float], dict[str
                                    scenario.vehicle_params().gravity)
     pairs = {"yaw_rate": (w_rec[:, 2], w_mod[:, 2]), "roll_rate": (w_rec[:, 0], w_mod[:, 0]),
              "lat_acc": (f_rec[:, 1], f_mod[:, 1]), "long_acc": (f_rec[:, 0], f_mod[:, 0])}
-    summary: dict[str, float] = {}
+    summary: dict[str, float] = {"replay_compare_cutoff_hz": spec.compare_cutoff_hz}
     columns: dict[str, np.ndarray] = {}
+    h = float(np.median(np.diff(t)))
     for name, (rec, mod) in pairs.items():
-        err = mod - rec
-        spread = np.std(rec) * np.std(mod)
-        summary[f"replay_{name}_corr"] = (float(np.corrcoef(rec, mod)[0, 1]) if spread > 0
-                                          else float("nan"))
-        summary[f"replay_{name}_rms_error"] = float(np.sqrt(np.mean(err * err)))
-        summary[f"replay_{name}_rms"] = float(np.sqrt(np.mean(rec * rec)))
+        summary.update(_figures(f"replay_{name}_raw", rec, mod))
+        band = [lowpass(y, h, spec.compare_cutoff_hz) for y in (rec, mod)]
+        summary.update(_figures(f"replay_{name}", *band))
         columns[f"recorded.{name}"], columns[f"replayed.{name}"] = rec, mod
     return summary, columns
 
 
+def _figures(prefix: str, rec: np.ndarray, mod: np.ndarray) -> dict[str, float]:
+    """Pearson correlation, RMS error and the recording's RMS (for scale)."""
+    err = mod - rec
+    spread = np.std(rec) * np.std(mod)
+    return {f"{prefix}_corr": (float(np.corrcoef(rec, mod)[0, 1]) if spread > 0
+                               else float("nan")),
+            f"{prefix}_rms_error": float(np.sqrt(np.mean(err * err))),
+            f"{prefix}_rms": float(np.sqrt(np.mean(rec * rec)))}
+
+
 def summary_lines(summary: dict[str, Any]) -> list[str]:
-    """The comparison of a vehicle-level replay, one line per channel (for the CLI)."""
-    lines = []
+    """The calibration of a recording and the comparison of a vehicle-level replay, in the
+    model's band and raw, one line per channel (for the CLI)."""
+    lines = calibration_lines(summary)
+    band = summary.get("replay_compare_cutoff_hz")
     for name, unit in COMPARED:
         if f"replay_{name}_corr" in summary:
-            lines.append(f"  replay vs recording, {name}: correlation "
-                         f"{summary[f'replay_{name}_corr']:.4f}, RMS error "
-                         f"{summary[f'replay_{name}_rms_error']:.4g} {unit} (recorded RMS "
-                         f"{summary[f'replay_{name}_rms']:.4g} {unit})")
+            s = {k: summary[f"replay_{name}{k}"] for k in
+                 ("_corr", "_rms_error", "_rms", "_raw_corr", "_raw_rms_error", "_raw_rms")}
+            lines.append(f"  replay vs recording, {name}: below {band:g} Hz correlation "
+                         f"{s['_corr']:.4f}, RMS error {s['_rms_error']:.4g} {unit} (recorded "
+                         f"{s['_rms']:.4g}); raw {s['_raw_corr']:.4f}, {s['_raw_rms_error']:.4g}"
+                         f" {unit} (recorded {s['_raw_rms']:.4g})")
+    return lines
+
+
+def _pm(value: float, se: float | None, fmt: str) -> str:
+    return f"{value:{fmt}}" + (f" +- {se:{fmt}}" if se is not None else "")
+
+
+def calibration_lines(s: dict[str, Any]) -> list[str]:
+    """The estimates (or given values) of orchestrator.recordings.calibration."""
+    if "recording_can_lag_s" not in s:
+        return []
+    lag = _pm(s["recording_can_lag_s"], s["recording_can_lag_se_s"], ".3f")
+    lines = [f"  recording: CAN lag {lag} s "
+             f"({s['recording_can_lag_method']}"
+             + (f", peak correlation {s['recording_can_lag_corr']:.3f})"
+                if s.get("recording_can_lag_corr") is not None else ")")
+             + f"; speed smoothing removed {s['recording_speed_smoothing_rms_m_s']:.3g} m/s rms"]
+    if s.get("recording_steering_ratio_method") != "none":
+        ratio = _pm(s["recording_steering_ratio"], s["recording_steering_ratio_se"], ".3f")
+        offset = _pm(s["recording_steering_offset_deg"], s["recording_steering_offset_se_deg"],
+                     ".3f")
+        lines.append(f"  recording: steering ratio {ratio} "
+                     f"({s['recording_steering_ratio_method']}), hand-wheel offset {offset} deg "
+                     f"({s['recording_steering_offset_method']})")
+    if "recording_tilt_roll_deg" in s:
+        se = s["recording_tilt_se_deg"]
+        bias = s["recording_gyro_bias_deg_s"]
+        bse = s["recording_gyro_bias_se_deg_s"]
+        lines.append(f"  recording: tilt roll {_pm(s['recording_tilt_roll_deg'], se[0], '.3f')}, "
+                     f"pitch {_pm(s['recording_tilt_pitch_deg'], se[1], '.3f')} deg "
+                     f"({s['recording_tilt_method']}); gyro bias "
+                     + ", ".join(_pm(b, e, ".4f") for b, e in zip(bias, bse))
+                     + f" deg/s ({'/'.join(s['recording_gyro_bias_method'])})")
     return lines

@@ -12,11 +12,16 @@
     gyro_unit = "deg/s"            # deg/s | rad/s
     angle_unit = "deg"             # steering-wheel angle: deg | rad
     speed_unit = "km/h"            # km/h | m/s
-    steering_ratio = 15.0          # hand-wheel angle / road-wheel angle (vehicle mode)
+    steering_ratio = 15.0          # hand-wheel angle / road-wheel angle, or "auto"
+    steering_offset = "auto"       # hand-wheel angle (angle_unit) of straight driving
     steering_positive = "left"     # the hand wheel's positive sense: left | right
     sensor_position = [0.2, 0.0, 0.1]   # m, IMU from the CG, vehicle axes (x fwd, y left, z up)
-    tilt = "rest"                  # or [roll_deg, pitch_deg] of the IMU in the car
+    tilt = "rest"                  # "rest" | "auto" (the drive's mean) | [roll_deg, pitch_deg]
+    gyro_bias = "rest"             # "rest" | "auto" | [x, y, z] in gyro_unit and the file's axes
     rest_s = 2.0                   # s at rest at the start: tilt and gyro bias from the means
+    can_lag_s = "auto"             # s the CAN channels lag the IMU, or "auto"
+    speed_cutoff_hz = 0.7          # Hz, the CAN speed's zero-phase smoothing (0: off)
+    compare_cutoff_hz = 2.0        # Hz, the comparison band of a vehicle-level replay
     max_gap_s = 0.5                # s, longest gap bridged by interpolation
     accel_range = 2.0              # full scale in accel_unit (saturation), 0: unknown
     gyro_range = 250.0             # full scale in gyro_unit, 0: unknown
@@ -45,15 +50,20 @@ from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import Steering
 from orchestrator.inputs.speed_profile import DEFAULT_GAIN, SpeedReference
 from orchestrator.recordings import recorded_log as rl
+from orchestrator.recordings.calibration import MAX_LAG_S
 
 MODES = ("vehicle", "motion")
 _UNIT_KEYS = {"time_unit": rl.TIME_UNITS, "axes": rl.AXES, "accel_unit": rl.ACCEL_UNITS,
               "gyro_unit": rl.GYRO_UNITS, "angle_unit": rl.ANGLE_UNITS,
               "speed_unit": rl.SPEED_UNITS, "steering_positive": {"left": 1, "right": -1}}
-_NUMBER_KEYS = {"steering_ratio", "rest_s", "max_gap_s", "accel_range", "gyro_range",
-                "derivative_window_s", "attitude_time_constant_s", "speed_gain"}
-_KEYS = {"file", "mode", "time", "columns", "sensor_position", "tilt", *_UNIT_KEYS,
-         *_NUMBER_KEYS}
+_NUMBER_KEYS = {"rest_s", "max_gap_s", "accel_range", "gyro_range", "derivative_window_s",
+                "attitude_time_constant_s", "speed_gain", "speed_cutoff_hz",
+                "compare_cutoff_hz"}
+_AUTO_KEYS = {"steering_ratio", "steering_offset", "can_lag_s"}
+"""Keys that are "auto" (estimated from the log, orchestrator.recordings.calibration) or a
+number."""
+_KEYS = {"file", "mode", "time", "columns", "sensor_position", "tilt", "gyro_bias",
+         *_UNIT_KEYS, *_NUMBER_KEYS, *_AUTO_KEYS}
 NEEDS = {"vehicle": ("speed", "steering_wheel"), "motion": (*rl.ACCEL, *rl.GYRO)}
 """Channels each mode cannot do without."""
 #: Keys of the scenario that a recording replaces (refused beside it).
@@ -70,15 +80,41 @@ class RecordingSpec:
     format: rl.LogFormat
     base: str = ""
     """Folder the file is relative to (the scenario's)."""
-    steering_ratio: float = 0.0
-    """Hand-wheel angle / road-wheel angle (vehicle mode; the car's, no default)."""
+    source: str = ""
+    """The scenario file (for messages)."""
+    steering_ratio: float | None = None
+    """Hand-wheel angle / road-wheel angle; None: fitted to the gyro's yaw rate (a log with
+    an IMU), else required in vehicle mode (the car's)."""
+    steering_offset: float | None = 0.0
+    """rad of hand wheel (positive left) where the car drives straight; None: estimated."""
+    can_lag_s: float | None = 0.0
+    """s the CAN channels (speed, steering) lag the IMU; None: estimated."""
     sensor_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """m, the IMU from the CG in vehicle axes."""
     tilt: tuple[float, float] | None = None
-    """deg, the IMU's mounting roll and pitch; None: estimated from the rest window."""
+    """deg, the IMU's mounting roll and pitch; None: estimated (tilt_method)."""
+    tilt_method: str = "rest"
+    """How the tilt is estimated when not given: "rest" (the rest window's mean) or "auto"
+    (the drive's mean less its kinematic acceleration)."""
+    gyro_bias: tuple[float, float, float] | None = None
+    """rad/s in sensor axes (vehicle-axis signs); None: estimated (bias_method)."""
+    bias_method: str = "rest"
+    """How the gyro bias is estimated when not given: "rest" or "auto" (the drive)."""
+    speed_cutoff_hz: float = 0.7
+    """Hz, the CAN speed's smoothing (gain 1/2 there, zero phase; 0: off): on the comma2k19
+    log dU/dt then correlates best with the fore-aft specific force (docs/recorded.md); a
+    driver's speed changes take seconds and the car's longitudinal actuators (tau_ax = 0.2 s)
+    pass little above 0.8 Hz."""
+    compare_cutoff_hz: float = 2.0
+    """Hz, both signals of the comparison low-passed (zero phase) here: the vehicle model's
+    band (yaw and roll modes below ~1.5 Hz; above, a real log is sensor noise, engine and road
+    vibration the model does not have)."""
+    vehicle: tuple[tuple[str, Any], ...] = ()
+    """The scenario's [vehicle] overrides (the single-track model of the steering fit)."""
     rest_s: float = 2.0
     """s the car stands at the start. 2 s at 100 Hz average 0.05 m/s^2 of noise to 0.004
-    m/s^2, a tilt of 0.02 deg; 0 when the log does not start at rest (then give the tilt)."""
+    m/s^2, a tilt of 0.02 deg; 0 when the log does not start at rest (tilt and gyro bias
+    then come from the drive, orchestrator.recordings.calibration)."""
     derivative_window_s: float = 0.1
     """s, Savitzky-Golay window for the angular acceleration (quadratic fit): 0.1 s keeps a
     2 Hz body roll within 1 % and halves white gyro noise against central differences."""
@@ -93,6 +129,13 @@ class RecordingSpec:
 
     def log(self) -> rl.RecordedLog:
         return rl.read_log(self.path, self.format)
+
+    def calibration(self) -> Any:
+        """The CAN lag, smoothed speed, steering, gyro bias and tilt
+        (orchestrator.recordings.calibration, cached)."""
+        from orchestrator.recordings.calibration import calibrate
+
+        return calibrate(self)
 
     def steering_band_hz(self) -> float:
         """How fast the recorded hand-wheel angle changes (the energy band, Hz) in vehicle
@@ -119,22 +162,24 @@ class RecordedSteering(Steering):
     def signal(self, base: Path | None = None) -> Callable[[np.ndarray], np.ndarray]:
         spec = self.recording
         channel = spec.log().channels["steering_wheel"]
-        ratio = spec.steering_ratio
-        return lambda t: channel.at(np.asarray(t, dtype=float)) / ratio
+        cal = spec.calibration()
+        lag, offset, ratio = cal.lag.value, cal.offset.value, cal.ratio.value
+        return lambda t: (channel.at(np.asarray(t, dtype=float) + lag) - offset) / ratio
 
 
 @dataclass(frozen=True)
 class RecordedSpeed:
     """The recorded speed as a speed profile for the master's speed controller
-    (orchestrator.inputs.speed_profile): PCHIP through the log's speed samples."""
+    (orchestrator.inputs.speed_profile): PCHIP through the log's speed, smoothed
+    (speed_cutoff_hz) and shifted by the CAN lag (orchestrator.recordings.calibration)."""
 
     recording: RecordingSpec
     gain: float = DEFAULT_GAIN
     kind: str = "recorded"
 
     def reference(self, base: Path | None = None) -> SpeedReference:
-        speed = self.recording.log().channels["speed"]
-        return SpeedReference.from_table(speed.time, speed.value, str(self.recording.path))
+        cal = self.recording.calibration()
+        return SpeedReference.from_table(cal.speed_t, cal.speed_v, str(self.recording.path))
 
 
 def _err(source: str, key: str, text: str) -> UserError:
@@ -204,29 +249,84 @@ def parse(source: str, data: Mapping[str, Any]) -> RecordingSpec:
     for key in ("max_gap_s", "accel_range", "gyro_range"):
         if key in values:
             fmt_args[key] = values.pop(key)
-    spec_args: dict[str, Any] = {"file": data["file"], "mode": mode,
-                                 "format": rl.LogFormat(**fmt_args),
+    fmt = rl.LogFormat(**fmt_args)
+    spec_args: dict[str, Any] = {"file": data["file"], "mode": mode, "format": fmt,
                                  # Absolute: sweep workers read the log from other folders.
                                  "base": str(Path(source).resolve().parent) if source else "",
-                                 **values}
+                                 "source": source, **values}
     if "sensor_position" in data:
         spec_args["sensor_position"] = _triple(source, "sensor_position",
                                                data["sensor_position"], 3)
-    tilt = data.get("tilt", "rest")
-    if tilt != "rest":
-        spec_args["tilt"] = _triple(source, "tilt", tilt, 2)
+    imu = all(ch in columns for ch in (*rl.ACCEL, *rl.GYRO))
+    spec_args.update(_calibration_keys(source, data, fmt, imu,
+                                       values.get("rest_s", RecordingSpec.rest_s)))
     spec = RecordingSpec(**spec_args)
     _check_spec(source, spec, data)
     return spec
 
 
+def _auto(source: str, key: str, value: Any, lo: float = -math.inf) -> float | None:
+    """None for "auto", else a finite number >= lo."""
+    if value == "auto":
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise _err(source, key, f"must be \"auto\" or a finite number, not {value!r}")
+    if value < lo:
+        raise _err(source, key, f"= {value} must be >= {lo:g} or \"auto\"")
+    return float(value)
+
+
+def _calibration_keys(source: str, data: Mapping[str, Any], fmt: rl.LogFormat, imu: bool,
+                      rest_s: float) -> dict[str, Any]:
+    """The keys a log from a production car may leave to the estimates
+    (orchestrator.recordings.calibration): "auto" is the default with an IMU (steering
+    ratio and offset, CAN lag), and tilt and gyro bias default to "rest" with rest_s > 0,
+    else "auto"."""
+    out: dict[str, Any] = {}
+    default = "auto" if imu else None
+    ratio = data.get("steering_ratio", default)
+    out["steering_ratio"] = None if ratio is None else _auto(source, "steering_ratio", ratio, 0)
+    offset = _auto(source, "steering_offset", data.get("steering_offset", default or 0.0))
+    sign = 1.0 if fmt.steering_positive == "left" else -1.0
+    out["steering_offset"] = (None if offset is None
+                              else offset * rl.ANGLE_UNITS[fmt.angle_unit] * sign)
+    out["can_lag_s"] = _auto(source, "can_lag_s", data.get("can_lag_s", default or 0.0))
+    tilt = data.get("tilt", "rest" if rest_s > 0 else "auto")
+    if tilt in ("rest", "auto"):
+        out["tilt_method"] = tilt
+    else:
+        out["tilt"] = _triple(source, "tilt", tilt, 2)
+    bias = data.get("gyro_bias", "rest" if rest_s > 0 else "auto")
+    if bias not in ("rest", "auto"):
+        signs = rl.AXES[fmt.axes]
+        out["gyro_bias"] = tuple(b * rl.GYRO_UNITS[fmt.gyro_unit] * s for b, s in
+                                 zip(_triple(source, "gyro_bias", bias, 3), signs))
+    elif bias == "rest" and not rest_s > 0:
+        raise _err(source, "gyro_bias", "= \"rest\" needs rest_s > 0; use \"auto\" (from the "
+                   "drive) or give [x, y, z] in gyro_unit")
+    else:
+        out["bias_method"] = bias
+    return out
+
+
 def _check_spec(source: str, spec: RecordingSpec, data: Mapping[str, Any]) -> None:
-    if spec.mode == "vehicle" and not spec.steering_ratio > 0:
-        raise _err(source, "steering_ratio", "is required for mode = 'vehicle' (> 0): the "
-                   "car's hand-wheel to road-wheel ratio, about 14-18 for cars")
-    if spec.tilt is None and spec.has_imu and not spec.rest_s > 0:
-        raise _err(source, "tilt", "cannot be estimated with rest_s = 0; give tilt = "
-                   "[roll_deg, pitch_deg] or the seconds the log starts at rest")
+    if spec.mode == "vehicle" and spec.steering_ratio is None and not spec.has_imu:
+        raise _err(source, "steering_ratio", "is required for mode = 'vehicle' without an IMU "
+                   "(> 0): the car's hand-wheel to road-wheel ratio, about 14-18 for cars "
+                   "(\"auto\" fits it to the gyro's yaw rate)")
+    if spec.steering_ratio is not None and not spec.steering_ratio > 0:
+        raise _err(source, "steering_ratio", "must be > 0 (about 14-18 for cars) or \"auto\"")
+    if spec.tilt is None and spec.tilt_method == "rest" and spec.has_imu and not spec.rest_s > 0:
+        raise _err(source, "tilt", "= \"rest\" cannot be estimated with rest_s = 0; use "
+                   "\"auto\" (the drive's mean), give tilt = [roll_deg, pitch_deg] or the "
+                   "seconds the log starts at rest")
+    if spec.can_lag_s is not None and abs(spec.can_lag_s) > MAX_LAG_S:
+        raise _err(source, "can_lag_s", f"= {spec.can_lag_s:g} s is beyond +-{MAX_LAG_S:g} s: "
+                   "CAN frames reach a logger within tens of milliseconds, so the two streams "
+                   "are stamped by different clocks; align the time columns in the file")
+    if "compare_cutoff_hz" in data and not spec.compare_cutoff_hz > 0:
+        raise _err(source, "compare_cutoff_hz", "must be > 0 (Hz; 2 is the vehicle model's "
+                   "band)")
     for key in ("derivative_window_s", "attitude_time_constant_s", "speed_gain"):
         if key in data and not getattr(spec, key) > 0:
             raise _err(source, key, "must be > 0")
@@ -245,7 +345,12 @@ def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str
     if data.get("coupling", "one-way") != "one-way" and spec.mode == "motion":
         raise UserError(f"{source or 'scenario'}: coupling = 'two-way' cannot act on a "
                         "recorded motion; use one-way with mode = 'motion'")
+    import dataclasses
+
+    spec = dataclasses.replace(spec, vehicle=tuple(sorted(
+        (k, v) for k, v in kwargs["vehicle"].items() if k != "initial_speed")))
     log = spec.log()
+    _check_cutoff(spec, log)
     kwargs["recording"] = spec
     if "duration" not in kwargs:
         kwargs["duration"] = log.end
@@ -266,6 +371,17 @@ def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str
     from orchestrator.recordings.imu_replay import check_imu
 
     check_imu(spec, log, source)
+    spec.calibration()  # estimates refused now, before any FMU is built
+
+
+def _check_cutoff(spec: RecordingSpec, log: rl.RecordedLog) -> None:
+    """A speed cut-off at or above the speed channel's Nyquist frequency filters nothing."""
+    if spec.speed_cutoff_hz > 0 and "speed" in log.channels:
+        nyquist = 0.5 / float(np.median(np.diff(log.channels["speed"].time)))
+        if spec.speed_cutoff_hz >= nyquist:
+            raise _err(spec.source, "speed_cutoff_hz", f"= {spec.speed_cutoff_hz:g} Hz is at or "
+                       f"above the speed channel's Nyquist frequency ({nyquist:.3g} Hz) and "
+                       "would filter nothing; lower it (default 0.7) or set 0 (off)")
 
 
 def check(scenario: Any) -> None:
@@ -282,10 +398,18 @@ def check(scenario: Any) -> None:
             raise UserError(f"{log.path}: line {log.channels['speed'].lines[i]}: negative "
                             "speed; the vehicle model drives forwards only")
         wheel = log.channels["steering_wheel"]
-        i = int(np.argmax(np.abs(wheel.value)))
-        if abs(wheel.value[i]) / spec.steering_ratio > math.radians(45.0):
+        cal = spec.calibration()
+        road = (wheel.value - cal.offset.value) / cal.ratio.value
+        i = int(np.argmax(np.abs(road)))
+        if abs(road[i]) > math.radians(45.0):
             raise UserError(f"{log.path}: line {wheel.lines[i]}: the hand-wheel angle "
                             f"{math.degrees(wheel.value[i]):.1f} deg / steering_ratio = "
-                            f"{spec.steering_ratio:g} is beyond a road wheel's lock (45 deg); "
+                            f"{cal.ratio.value:g} is beyond a road wheel's lock (45 deg); "
                             "is steering_ratio (about 14-18) or angle_unit right?")
+    nyquist = 0.5 / scenario.output_interval
+    if spec.mode == "vehicle" and spec.has_imu and spec.compare_cutoff_hz >= nyquist:
+        raise UserError(f"{scenario.source or 'scenario'}: [recording] compare_cutoff_hz = "
+                        f"{spec.compare_cutoff_hz:g} Hz is at or above the output rows' "
+                        f"Nyquist frequency ({nyquist:g} Hz, output_interval = "
+                        f"{scenario.output_interval:g} s); lower it or shorten output_interval")
 
