@@ -21,12 +21,14 @@ def vehicle() -> np.ndarray:
 
     model = VehicleModel(VehicleParams(initial_speed=20.0))
     x = model.initial_state()
-    rows, u0 = [], np.zeros(6)
+    rows, u0 = [], np.zeros(8)
     for k in range(1, 601):
         t = 0.01 * k
-        # Sine steering, then a brake pulse and a drive pulse (combined slip), passenger loads.
+        # Sine steering, then a brake pulse and a drive pulse (combined slip), passenger loads,
+        # a road that climbs and leans.
         ax = -6.0 if 2.0 < t < 3.0 else (2.0 if 4.0 < t < 5.0 else 0.0)
-        u1 = np.array([0.08 * np.sin(2.0 * t), 40.0 * np.sin(t), -30.0, 5.0, ax, 0.0])
+        u1 = np.array([0.08 * np.sin(2.0 * t), 40.0 * np.sin(t), -30.0, 5.0, ax, 0.0,
+                       0.05 * np.sin(0.5 * t), 0.03 * np.cos(t)])
         x = model.step(x, u0, u1, 0.01)
         rows.append(np.concatenate((x, model.outputs(x, u1), model.derivatives(x, u1))))
         u0 = u1
@@ -106,7 +108,8 @@ def fused() -> dict[str, np.ndarray]:
     rides = {
         "vehicle": (TiltingSeatVehicle(VehicleParams(initial_speed=20.0, tilt_axis_height=0.4)),
                     np.column_stack([0.08 * w, 40.0 * np.sin(t), -30.0 + 0 * t, 5.0 + 0 * t,
-                                     np.where((t > 2.0) & (t < 2.5), -6.0, 0.0), 0 * t, tilt]),
+                                     np.where((t > 2.0) & (t < 2.5), -6.0, 0.0), 0 * t,
+                                     0.05 * np.sin(0.5 * t), 0.03 * np.cos(t), tilt]),
                     np.full(len(t), 0.01)),
         "passenger": (PassengerModel(default_params()),
                       np.column_stack([0 * t, 0 * t, 3.0 * w, 0.2 * np.sin(5.0 * t), 0.05 * w,
