@@ -3,6 +3,14 @@
 Ports follow the port tables of ``docs/fmus.md``: inputs ``f_x, f_y, f_z`` (head specific
 force, m/s^2, head axes) and ``omega_x, omega_y, omega_z`` (head angular velocity, rad/s);
 outputs ``msi`` (%) and ``conflict`` (m/s^2) and the sensed and estimated verticals.
+
+The first input. The SVC starts at the rest equilibrium of an upright head (f = (0, 0, g)).
+Masters that start every connection at 0 (FMPy's ``simulate_ssp``, whose connectors hold 0
+until the first step has been taken) hand the SVC f = 0 for its first step: free fall, which
+no seated head is in, and a jump from g to 0 that the model would read as a conflict (+6.7 %
+MSI on a 60 s ride). So until the first input with a specific force arrives, an all-zero input
+is taken as no input yet: the step holds the rest input. A master that sets the inputs before
+initialisation (the orchestrator's, libcosim) never shows it an all-zero input.
 """
 
 from __future__ import annotations
@@ -70,6 +78,22 @@ class SVC(CoreSlave):
         Var("g_z", "m/s2", "true gravity in head axes (from the head angular velocity), z; "
             "9.81 upright", GRAVITY),
     )
+
+    _waiting = False
+    """Whether no input with a specific force has arrived since initialisation."""
+
+    def exit_initialization_mode(self) -> None:
+        super().exit_initialization_mode()
+        self._waiting = True
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if self._waiting:
+            inputs = self._values[self._in0:self._out0]
+            if any(inputs):
+                self._waiting = False
+            else:  # no input yet (module docstring): hold the rest input
+                self._values[self._in0:self._out0] = list(self._u_prev)
+        return super().do_step(current_time, step_size)
 
     def make_params(self, values: dict[str, float]) -> SVCParams:
         values = dict(values)

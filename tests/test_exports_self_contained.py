@@ -94,7 +94,7 @@ def test_route_ssp_runs_without_input_and_agrees(curve, curve_reference, fmu_dir
     # Nothing but the archive and its parameter set.
     raw = simulate_ssp(str(path), stop_time=1.0, step_size=0.02,
                        parameter_set=ssp.read_parameter_set(path))
-    assert raw["speed"][-1] == pytest.approx(60 / 3.6, abs=0.01)
+    assert raw["vehicle.speed"][-1] == pytest.approx(60 / 3.6, abs=0.01)
     df = ssp.simulate(path, curve, curve.step)
     ref = curve_reference
     assert df["time"].iloc[-1] == pytest.approx(20.0)
@@ -136,6 +136,25 @@ def test_steering_ride_self_contained_is_the_orchestrators_jacobi(fmu_dir, tmp_p
         assert rms_diff(out, ja, "lat_acc", t_min=5.0) < 1e-8 * rms(ja["lat_acc"])
         assert rms_diff(out, ja, "head_roll", t_min=5.0) < 1e-4 * rms(ja["head_roll"])
         assert out["msi"].iloc[-1] == pytest.approx(ja["msi"].iloc[-1], rel=0.01)
+
+
+def test_libcosim_and_fmpy_run_the_archive_as_written(fmu_dir, tmp_path):
+    """DNV's libcosim (a C++ SSP master) loads the archive with the step of its annotation or
+    a given one, applies the components' parameter sets and gives the orchestrator's Jacobi
+    MSI to 1e-9 (measured 1.6e-14: same FMUs, same order of operations, rounding only).
+    FMPy's master, which starts every connection at 0, differs by the vehicle's first step
+    with steer = 0 only, the SVC no longer reading that start as a 1 g drop (2.8e-4 of MSI
+    after 60 s)."""
+    pytest.importorskip("libcosimpy", reason="libcosim's Python binding is not installed")
+    import libcosim_run as libcosim
+    s = load(ROOT / "scenarios" / "case2-2.toml").replace(duration=60.0)
+    ja = run_scenario(s, fmu_dir, method=JACOBI, build=False).df
+    path = ssp.export_ssp(s, tmp_path / "case.ssp", fmu_dir, build=False)
+    for step in (None, s.step):
+        got = libcosim.final_values(path, s.duration, {"svc": ["msi"]}, step)
+        assert got["svc.msi"] == pytest.approx(ja["msi"].iloc[-1], rel=1e-9, abs=0)
+    fmpy_msi = ssp.simulate(path, s, s.step)["msi"].iloc[-1]
+    assert fmpy_msi == pytest.approx(ja["msi"].iloc[-1], rel=5e-4)
 
 
 def test_speed_profile_is_followed_inside_the_container(fmu_dir, tmp_path):

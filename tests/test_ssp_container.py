@@ -57,7 +57,7 @@ def test_ssp_archive_reads_back(ssp_file):
         names = set(zf.namelist())
         root = zf.read("SystemStructure.ssd").decode()
     assert {c.source for c in comps.values()} <= names
-    assert {ssp.PARAMETERS_SSV, ssp.STEER_CSV} <= names
+    assert {ssp.parameters_ssv(c) for c in comps} | {ssp.STEER_CSV} <= names
     assert 'stopTime="10.0"' in root
     # connections: steer in, the one-way wiring, the system outputs
     conns = {(c.startElement, c.startConnector, c.endElement, c.endConnector)
@@ -65,7 +65,7 @@ def test_ssp_archive_reads_back(ssp_file):
     assert (None, "steer", "vehicle", "steer") in conns
     assert ("vehicle", "tilted_roll_acc", "passenger", "roll_acc") in conns  # the seat port
     assert ("passenger", "head_fz", "svc", "f_z") in conns
-    assert ("svc", "msi", None, "msi") in conns
+    assert not any(c.endElement is None for c in ssd.system.connections)  # libcosim
     assert not any(c.endConnector.startswith("ext_") for c in ssd.system.connections)
     # the parameter set, with units, carries the scenario's values
     params = {p.name: p for p in ssp.read_parameter_set(ssp_file).parameters}

@@ -62,3 +62,28 @@ def test_nan_input_stops_with_the_rows_computed_so_far(svc_fmu):
         drive_fmu(svc_fmu, t, u, ("msi",))
     assert len(info.value.partial) == 60
     assert np.isfinite(info.value.partial["msi"]).all()
+
+
+def test_a_master_that_starts_connections_at_0_gets_no_spurious_conflict(svc_fmu):
+    """FMPy's SSP master initialises the SVC with its start values (an upright head) and then
+    hands it an all-zero input for the first step (its connectors start at 0): taken as no
+    input yet, the rest is held, so the ride is the one that starts with its first real input.
+    A real input in the first step is used as given."""
+    t = np.arange(201) * 0.01
+    ride_inputs = {n: np.zeros(201) for n in SVC_INPUTS}
+    ride_inputs["f_z"] = np.full(201, 9.81)
+    ride_inputs["f_y"] = 2.0 * np.sin(2.0 * t)
+    zero_start = {n: v.copy() for n, v in ride_inputs.items()}
+    for v in zero_start.values():
+        v[1] = 0.0  # the first step: every connector still at 0
+    zero_start["f_z"][0] = 9.81  # initialised at the start value (upright)
+    given = drive_fmu(svc_fmu, t, ride_inputs, ("msi", "conflict"))
+    held = drive_fmu(svc_fmu, t, zero_start, ("msi", "conflict"))
+    # The held step sees the rest input, so the first step has no conflict at all...
+    assert held["conflict"].iloc[1] == pytest.approx(0.0, abs=1e-12)
+    # ...and the ride after it is the given one's, one step of input short.
+    assert given["conflict"].iloc[1] > 1e-5
+    # Measured: 1.2e-4 m/s^2 of a 0.33 m/s^2 conflict, 2.3e-4 of MSI; a 1 g drop held for
+    # one step would have driven a conflict of about 0.14 m/s^2.
+    assert np.abs(held["conflict"] - given["conflict"]).max() < 1e-3
+    assert held["msi"].iloc[-1] == pytest.approx(given["msi"].iloc[-1], rel=1e-3)

@@ -3,12 +3,14 @@
 ``mscosim export-ssp SCENARIO.toml -o system.ssp`` writes::
 
     SystemStructure.ssd        the components, their one-way wiring, a DefaultExperiment
+                               with the communication step (libcosim's annotation)
     resources/ScenarioCommands.fmu   the command source (scenario_commands/), or
     resources/Driver.fmu             the route driver for a scenario with a [route]
     resources/Vehicle.fmu      the FMUs as built by ``mscosim build``
     resources/Passenger12DOF.fmu   (or the scenario's passenger FMU)
     resources/SVC.fmu
-    resources/parameters.ssv   every Real FMU parameter with its unit, the scenario's values on top
+    resources/<role>.ssv       every Real parameter of that component with its unit, the
+                               scenario's values on top, bound on the component
 
 The system is self-contained (:mod:`orchestrator.exports.system`): the command source's table
 (the steering, the speed profile) or the driver's road ships inside its FMU, so FMPy's
@@ -16,6 +18,12 @@ The system is self-contained (:mod:`orchestrator.exports.system`): the command s
 (``--open-inputs``) writes the earlier archive instead: ``steer`` a top-level input connector
 wired to ``vehicle.steer``, for the host to drive (``simulate_ssp(..., input={"steer": f})``),
 and ``resources/steer.csv`` with the scenario's steering (time s, steer rad).
+
+What other SSP masters need, and so what the archive keeps to: parameter sets bound on each
+component (libcosim ignores a system-level binding without a word), no connection to a
+connector of the system itself (libcosim cannot read a connection without both elements; the
+outputs are the components' own), the step in libcosim's ``osp:FixedStepAlgorithm``
+annotation (without it libcosim has no algorithm and crashes).
 
 Only the connected inputs of each FMU appear as connectors: FMPy's reader pairs every input
 connector with a connection and fails on one left open. The vehicle's seat-reaction inputs
@@ -56,8 +64,14 @@ SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
 #: Resource paths inside the archive.
-PARAMETERS_SSV = "resources/parameters.ssv"
 STEER_CSV = "resources/steer.csv"
+OSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+"""The namespace of libcosim's (Open Simulation Platform's) annotations."""
+
+
+def parameters_ssv(role: str) -> str:
+    """The archive path of a component's parameter set."""
+    return f"resources/{role}.ssv"
 
 
 # -- XML ------------------------------------------------------------------------------------
@@ -95,8 +109,8 @@ def ssd_xml(system: ExportSystem, system_name: str = "MotionSickness") -> bytes:
     scenario = system.scenario
     ssd, ssc = f"{{{SSD_NS}}}", f"{{{SSC_NS}}}"
     root = etree.Element(ssd + "SystemStructureDescription",
-                         nsmap={"ssd": SSD_NS, "ssc": SSC_NS}, version="1.0",
-                         name=scenario.name, generationTool="mscosim")
+                         nsmap={"ssd": SSD_NS, "ssc": SSC_NS, "osp": OSP_NS},
+                         version="1.0", name=scenario.name, generationTool="mscosim")
     el_system = etree.SubElement(root, ssd + "System", name=system_name,
                                  description=scenario.description or scenario.name)
     units: set[str] = set()
@@ -110,15 +124,11 @@ def ssd_xml(system: ExportSystem, system_name: str = "MotionSickness") -> bytes:
            for role in system.roles}
     var_units = {role: {v.name: (v.unit or "1") for v in md.modelVariables}
                  for role, md in mds.items()}
-    # The top-level interface: the open inputs (if any) and a few outputs.
-    connectors = etree.SubElement(el_system, ssd + "Connectors")
-    for name, unit in system.inputs:
-        connector(connectors, name, "input", unit)
-    for role, name in system.outputs:
-        connector(connectors, name, "output", var_units[role][name])
-    # ParameterBindings precede Elements in the schema (TElement before TSystem's sequence).
-    bindings = etree.SubElement(el_system, ssd + "ParameterBindings")
-    etree.SubElement(bindings, ssd + "ParameterBinding", source=PARAMETERS_SSV)
+    # The top-level interface: the open inputs (if any).
+    if system.inputs:
+        connectors = etree.SubElement(el_system, ssd + "Connectors")
+        for name, unit in system.inputs:
+            connector(connectors, name, "input", unit)
 
     elements = etree.SubElement(el_system, ssd + "Elements")
     for role in system.roles:
@@ -131,9 +141,13 @@ def ssd_xml(system: ExportSystem, system_name: str = "MotionSickness") -> bytes:
         for v in mds[role].modelVariables:
             if v.causality == "output":
                 connector(cons, v.name, "output", var_units[role][v.name])
+        bindings = etree.SubElement(comp, ssd + "ParameterBindings")
+        etree.SubElement(bindings, ssd + "ParameterBinding", source=parameters_ssv(role))
 
     cons = etree.SubElement(el_system, ssd + "Connections")
     for link in system.links:
+        if link.dst_role is None:  # a system output: read from the component instead
+            continue
         attrs = {"startConnector": link.src, "endConnector": link.dst}
         if link.src_role:
             attrs["startElement"] = link.src_role
@@ -142,8 +156,15 @@ def ssd_xml(system: ExportSystem, system_name: str = "MotionSickness") -> bytes:
         etree.SubElement(cons, ssd + "Connection", attrs)
 
     _unit_elements(root, units, SSD_NS)
-    etree.SubElement(root, ssd + "DefaultExperiment", startTime="0.0",
-                     stopTime=repr(float(scenario.duration)))
+    experiment = etree.SubElement(root, ssd + "DefaultExperiment", startTime="0.0",
+                                  stopTime=repr(float(scenario.duration)))
+    note = etree.SubElement(etree.SubElement(experiment, ssd + "Annotations"),
+                            ssc + "Annotation", type="com.opensimulationplatform")
+    # libcosim reads the annotation as a property tree: no attribute on osp:Algorithm, so its
+    # namespace is declared on the root.
+    algorithm = etree.SubElement(note, f"{{{OSP_NS}}}Algorithm")
+    etree.SubElement(algorithm, f"{{{OSP_NS}}}FixedStepAlgorithm",
+                     baseStepSize=repr(float(scenario.step)))
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 
 
@@ -163,10 +184,13 @@ def export_ssp(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
 
     system = build_system(scenario, fmu_dir, build, open_inputs)
     scenario = system.scenario
-    entries = {
-        "SystemStructure.ssd": ssd_xml(system),
-        PARAMETERS_SSV: ssv_xml(parameter_rows(system), f"{scenario.name} parameters"),
-    }
+    rows = parameter_rows(system)
+    entries = {"SystemStructure.ssd": ssd_xml(system)}
+    for role in system.roles:
+        prefix = f"{role}."
+        entries[parameters_ssv(role)] = ssv_xml(
+            [(name[len(prefix):], value, unit) for name, value, unit in rows
+             if name.startswith(prefix)], f"{scenario.name} {role}")
     if open_inputs:
         entries[STEER_CSV] = steer_csv(scenario)
     for role in system.roles:
@@ -193,10 +217,21 @@ def validate_ssp(path: Path) -> None:
 
 
 def read_parameter_set(path: Path):
-    """The parameter set bound in the archive, as an FMPy ParameterSet for simulate_ssp."""
-    from fmpy.ssp.ssd import read_ssv
+    """The components' parameter sets bound in the archive, as one FMPy ParameterSet with
+    ``<component>.<name>`` names (simulate_ssp applies only the set it is given)."""
+    from fmpy.ssp.ssd import find_components, read_ssd, read_ssv
 
-    return read_ssv(str(path), resource=PARAMETERS_SSV)
+    merged = None
+    for comp in find_components(read_ssd(str(path), validate=False).system):
+        for binding in comp.parameterBindings:
+            part = read_ssv(str(path), resource=binding.source)
+            for p in part.parameters:
+                p.name = f"{comp.name}.{p.name}"
+            if merged is None:
+                merged = part
+            else:
+                merged.parameters += part.parameters
+    return merged
 
 
 def steer_input(scenario: Scenario, lead: float = 0.0) -> Callable[[float], float]:
@@ -229,6 +264,10 @@ def simulate(path: Path, scenario: Scenario, step: float, stop_time: float | Non
                           step_size=step, parameter_set=read_parameter_set(path), input=feed)
     df = pd.DataFrame({name: result[name] for name in result.dtype.names})
     df["time"] = (np.arange(len(df)) + 1) * step
+    # The recorded outputs under their own names, as the orchestrator's results have them.
+    for role, name in (*SYSTEM_OUTPUTS, ("vehicle", "speed"), ("driver", "tracking_error")):
+        if f"{role}.{name}" in df and name not in df:
+            df[name] = df[f"{role}.{name}"]
     return df
 
 
@@ -249,10 +288,10 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
     names = [c.name for c in find_components(read_ssd(str(out), validate=False).system)]
     how = (f"open input steer (rad), the steering in {STEER_CSV}" if args.open_inputs
            else "self-contained: no input")
-    print(f"wrote {out} (SSP 1.0: {', '.join(names)}; {how}; parameters in "
-          f"{PARAMETERS_SSV}); read back with FMPy: valid")
-    print("run it with orchestrator.exports.ssp.simulate or fmpy.ssp.simulation.simulate_ssp "
-          "(docs/ssp.md)")
+    print(f"wrote {out} (SSP 1.0: {', '.join(names)}; {how}; each component's parameters "
+          f"in {parameters_ssv('<component>')}); read back with FMPy: valid")
+    print("run it with orchestrator.exports.ssp.simulate, fmpy.ssp.simulation.simulate_ssp or "
+          "libcosim (docs/ssp.md)")
     return 0
 
 
