@@ -42,7 +42,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=7200.0)
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args()
-    from fmi_slave import jit
+    from mscosim_slave import jit
 
     # The summary's import of scipy.signal (3 s here) would otherwise fall on whichever ride
     # runs first; a process pays it once, and the end-to-end figure below includes it.

@@ -73,7 +73,7 @@ def main() -> None:
     ap.add_argument("--core-duration", type=float, default=600.0,
                     help="s of head motion for the core-alone figure")
     args = ap.parse_args()
-    from fmi_slave import jit
+    from mscosim_slave import jit
 
     fmu = ensure_fmus(identifiers=["SVC"]) / "SVC.fmu"
     t, u = head_motion(args.duration, args.rate)

@@ -1,6 +1,6 @@
 """Do-nothing FMUs with the ports of Vehicle, Passenger12DOF and SVC: the floor of the design.
 
-Each is a :class:`fmi_slave.core_slave.CoreSlave` (the project's fast value accessors, the
+Each is a :class:`mscosim_slave.core_slave.CoreSlave` (the project's fast value accessors, the
 same variables, units and start values) whose ``doStep`` does nothing, built with the same
 pythonfmu pipeline (orchestrator/build/fmu_build.py). The master, FMPy and pythonfmu then do all
 the per-step work they do for the real FMUs, and the physics none.
@@ -14,7 +14,7 @@ from orchestrator.build.fmu_build import FmuSpec, build_fmu
 
 _SLAVE = '''"""Do-nothing FMU with the ports of {identifier}.fmu (benchmarks/floor_fmus.py)."""
 
-from fmi_slave.core_slave import CoreSlave, Var
+from mscosim_slave.core_slave import CoreSlave, Var
 
 
 class {identifier}(CoreSlave):

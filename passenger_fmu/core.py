@@ -125,8 +125,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
-from fmi_slave.jit import ENABLED as JIT
-from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, nonfinite, total, vector
+from mscosim_slave.jit import ENABLED as JIT
+from mscosim_slave.jit import buffer, jit, matrix, matvec, matvec_add, nonfinite, total, vector
 
 from .params import MODULES, PassengerParams
 from .seat_motion import (
@@ -516,7 +516,7 @@ class PassengerModel:
         return x1 if JIT else np.array(x1)
 
     def kernel(self, h: float) -> tuple[Any, tuple[Any, ...]]:
-        """The FMU's fused step for step size ``h`` (fmi_slave.core_slave.FusedModel)."""
+        """The FMU's fused step for step size ``h`` (mscosim_slave.core_slave.FusedModel)."""
         phi, gam = self.discrete(h)
         return _advance, (phi, gam, self._CD, self._l0, self.gravity, self.head_height,
                           self._w01, self._xw)

@@ -8,7 +8,7 @@ Every model parameter is exposed, including ``body_mass`` (the occupant scaling)
 
 from __future__ import annotations
 
-from fmi_slave.core_slave import CoreSlave
+from mscosim_slave.core_slave import CoreSlave
 from passenger_fmu.core import INPUT_NAMES, OUTPUT_NAMES, OUTPUT_UNITS, PassengerModel
 from passenger_fmu.params import PassengerParams
 from passenger_fmu.ports import input_vars, output_vars, parameter_vars

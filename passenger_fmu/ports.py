@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable, Mapping
 from types import MappingProxyType
 from typing import Any
 
-from fmi_slave.core_slave import Var
+from mscosim_slave.core_slave import Var
 
 _NONE: Mapping[str, Any] = MappingProxyType({})
 

@@ -34,7 +34,7 @@ import math
 
 from numpy.typing import ArrayLike
 
-from fmi_slave.jit import jit
+from mscosim_slave.jit import jit
 
 SEAT_PORT: tuple[str, ...] = (
     "seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc", "yaw_rate",

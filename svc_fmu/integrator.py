@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 from scipy.linalg import expm
 
-from fmi_slave.jit import ENABLED as JIT
-from fmi_slave.jit import buffer, jit, matrix, matvec, matvec_add, nonfinite, total, vector
+from mscosim_slave.jit import ENABLED as JIT
+from mscosim_slave.jit import buffer, jit, matrix, matvec, matvec_add, nonfinite, total, vector
 
 from . import equations as eq
 from .params import SVCParams
@@ -241,7 +241,7 @@ class SVCStepper:
         return np.array(xs)
 
     def kernel(self, h: float) -> tuple[Any, tuple[Any, ...]]:
-        """The FMU's fused step for step size ``h`` (fmi_slave.core_slave.FusedModel): one
+        """The FMU's fused step for step size ``h`` (mscosim_slave.core_slave.FusedModel): one
         kernel call when ``h`` needs no splitting, else :meth:`step` and :meth:`outputs`
         with the same effect."""
         if h / self.max_step - 1e-9 <= 1.0:  # one substep, as in step()

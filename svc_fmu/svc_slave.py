@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from fmi_slave.core_slave import CoreSlave, Var
+from mscosim_slave.core_slave import CoreSlave, Var
 from svc_fmu.integrator import MAX_STEP, SVCStepper
 from svc_fmu.params import GRAVITY, IN1, SVCParams
 

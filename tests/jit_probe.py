@@ -76,7 +76,7 @@ def svc() -> np.ndarray:
 def fused_ride(model, u: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rows (state, outputs) of the inputs ``u`` (row 0 the initial input) and steps ``h``,
     through ``step``/``outputs`` and through ``advance``, as the FMU slave calls them."""
-    from fmi_slave.jit import buffer, vector
+    from mscosim_slave.jit import buffer, vector
 
     x = model.initial_state()
     plain = []
@@ -129,7 +129,7 @@ def fused() -> dict[str, np.ndarray]:
 
 
 def main() -> None:
-    from fmi_slave import jit
+    from mscosim_slave import jit
 
     np.savez(sys.argv[1], vehicle=vehicle(), passenger=passenger(), svc=svc(),
              enabled=np.array(jit.ENABLED), **fused())

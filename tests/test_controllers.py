@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from series_compare import RIDE_RTOL
 
-from controllers.common.actuator import ActuatorLimits, actuator_step
-from controllers.common.core import U
-from controllers.common.ports import INPUT_NAMES
-from controllers.tilting_seat.core import TiltingSeatParams, tilt_demand
+from controller_fmus.common.actuator import ActuatorLimits, actuator_step
+from controller_fmus.common.core import U
+from controller_fmus.common.ports import INPUT_NAMES
+from controller_fmus.tilting_seat.core import TiltingSeatParams, tilt_demand
 from orchestrator.cosim import connections as conn
 from orchestrator.cosim.controller import VEHICLE_LIMITS
 from orchestrator.cosim.master import run_scenario
@@ -237,7 +237,7 @@ def test_tilting_into_the_curve_lowers_msi_against_passive(tilt_rides, c):
 NAN_CORE = """
 import math
 import numpy as np
-from controllers.common.core import command_outputs
+from controller_fmus.common.core import command_outputs
 
 
 class NanModel:
@@ -254,8 +254,8 @@ class NanModel:
         return y
 """
 NAN_SLAVE = """
-from controllers.common.slave_tables import INPUTS, OUTPUTS
-from fmi_slave.core_slave import CoreSlave
+from controller_fmus.common.slave_tables import INPUTS, OUTPUTS
+from mscosim_slave.core_slave import CoreSlave
 from nan_controller.core import NanModel
 
 
@@ -282,7 +282,7 @@ def test_nan_command_stops_the_ride_naming_the_controller_and_keeps_rows(fmu_dir
     (pkg / "core.py").write_text(NAN_CORE)
     (pkg / "nan_controller_slave.py").write_text(NAN_SLAVE)
     fmu = build_fmu(FmuSpec("NanController", "nan_controller", "nan_controller_slave.py", 0.05,
-                            10.0, extra_packages=("controllers.common",), source_dir=str(pkg)),
+                            10.0, extra_packages=("controller_fmus.common",), source_dir=str(pkg)),
                     tmp_path)
     assert check_fmu(fmu, "controller").ok
     r = run_scenario(case(5.0, controller_fmu=str(fmu)), fmu_dir, build=False)

@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from driver_fmu.core import DriverModel, DriverParams, RouteTable, project
 from orchestrator.cosim.master import run_scenario
 from orchestrator.cosim.port_check import check_fmu
 from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import from_dict, load, read_toml
-from route_driver.core import DriverModel, DriverParams, RouteTable, project
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -22,7 +22,7 @@ from orchestrator.errors import UserError
 from orchestrator.exports import container, ssp
 from orchestrator.exports.system import COMMANDS_TABLE, ROUTE_TABLE, command_table
 from orchestrator.inputs.scenario import from_dict, load
-from scenario_commands.core import CommandsModel, CommandsParams, CommandTable
+from scenario_commands_fmu.core import CommandsModel, CommandsParams, CommandTable
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -1,4 +1,4 @@
-"""The compiled physics kernels (fmi_slave/jit.py, docs/performance.md): same results as the
+"""The compiled physics kernels (mscosim_slave/jit.py, docs/performance.md): same results as the
 Python source, and a cache that a fresh FMU extraction folder still finds."""
 
 from __future__ import annotations

@@ -12,9 +12,9 @@ import pytest
 
 from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import from_dict
-from routes.geometry import CentreLine, clothoid
-from routes.opendrive import read_network
-from routes.readers import RouteError, read_gpx, read_segments, read_xodr
+from orchestrator.roads.geometry import CentreLine, clothoid
+from orchestrator.roads.opendrive import read_network
+from orchestrator.roads.readers import RouteError, read_gpx, read_segments, read_xodr
 
 ROUTES = Path(__file__).resolve().parent.parent / "scenarios" / "routes"
 R = 100.0  # m, radius of the arc roads

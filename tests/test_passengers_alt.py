@@ -13,24 +13,24 @@ import pytest
 from scipy.integrate import solve_ivp
 from series_compare import rounding_atol
 
-import passengers.driver
-import passengers.headroll
-import passengers.rigid
+import alt_passengers.driver
+import alt_passengers.headroll
+import alt_passengers.rigid
+from alt_passengers.headroll.fit import fit
+from alt_passengers.rigid.core import defaults_from_12dof
 from orchestrator.analysis.head_motion import drive_fmu
 from orchestrator.build.script_build import build_script
 from orchestrator.cosim.master import run_scenario
 from orchestrator.cosim.port_check import check_fmu
 from orchestrator.errors import SimulationError, UserError
 from orchestrator.inputs.scenario import load
-from passengers.headroll.fit import fit
-from passengers.rigid.core import defaults_from_12dof
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE22 = ROOT / "scenarios" / "case2-2.toml"
 ALT = ("PassengerRigid", "PassengerHeadRoll", "PassengerDriver")
-CORES = {"PassengerRigid": (passengers.rigid, passengers.rigid.RigidParams),
-         "PassengerHeadRoll": (passengers.headroll, passengers.headroll.HeadRollParams),
-         "PassengerDriver": (passengers.driver, passengers.driver.DriverParams)}
+CORES = {"PassengerRigid": (alt_passengers.rigid, alt_passengers.rigid.RigidParams),
+         "PassengerHeadRoll": (alt_passengers.headroll, alt_passengers.headroll.HeadRollParams),
+         "PassengerDriver": (alt_passengers.driver, alt_passengers.driver.DriverParams)}
 
 
 def case22(name: str, duration: float = 300.0):
@@ -226,16 +226,16 @@ def test_unphysical_parameters_are_refused_by_name(fmu_dir, name):
 
 def test_model_specific_parameters_are_checked():
     with pytest.raises(ValueError, match="tau"):
-        passengers.driver.DriverParams(tau=0.0).validate()
+        alt_passengers.driver.DriverParams(tau=0.0).validate()
     with pytest.raises(ValueError, match="gain"):
-        passengers.driver.DriverParams(gain=-1.0).validate()
+        alt_passengers.driver.DriverParams(gain=-1.0).validate()
     with pytest.raises(ValueError, match="pitch_tau"):
-        passengers.driver.DriverParams(pitch_tau=-0.1).validate()
+        alt_passengers.driver.DriverParams(pitch_tau=-0.1).validate()
     with pytest.raises(ValueError, match="pitch_gain"):
-        passengers.driver.DriverParams(pitch_gain=3.0).validate()
+        alt_passengers.driver.DriverParams(pitch_gain=3.0).validate()
     for field, bad in (("omega_n", 0.0), ("zeta", -0.1), ("K", 1.0)):
         with pytest.raises(ValueError, match=field):
-            passengers.headroll.HeadRollParams(**{field: bad}).validate()
+            alt_passengers.headroll.HeadRollParams(**{field: bad}).validate()
 
 
 @pytest.mark.parametrize("name", ALT)
@@ -250,7 +250,7 @@ def test_nan_input_is_refused_with_the_rows_computed_so_far(fmu_dir, name):
 
 def test_driver_gain_and_lag_are_settable(fmu_dir):
     t = np.arange(501) * 0.02
-    u = {n: np.zeros_like(t) for n in passengers.driver.INPUT_NAMES}
+    u = {n: np.zeros_like(t) for n in alt_passengers.driver.INPUT_NAMES}
     u["seat_ay"] = np.full_like(t, 9.81)  # 45 deg gravito-inertial tilt
     df = drive_fmu(fmu_dir / "PassengerDriver.fmu", t, u, ("head_roll_rel", "head_fy"),
                    {"gain": 0.5, "tau": 0.1})
@@ -262,7 +262,7 @@ def test_driver_gain_and_lag_are_settable(fmu_dir):
 
 def test_driver_pitches_the_head_back_when_braking(fmu_dir):
     t = np.arange(501) * 0.02
-    u = {n: np.zeros_like(t) for n in passengers.driver.INPUT_NAMES}
+    u = {n: np.zeros_like(t) for n in alt_passengers.driver.INPUT_NAMES}
     u["seat_ax"] = np.full_like(t, -3.5)  # braking, ISO 15622's strongest automatic
     outs = ("head_pitch", "head_fx", "head_fz", "head_roll_rel", "head_wy")
     df = drive_fmu(fmu_dir / "PassengerDriver.fmu", t, u, outs)
@@ -413,15 +413,15 @@ def test_lateral_outputs_are_bit_identical_to_before_the_pitch_port(name):
 # -- defaults and their provenance ----------------------------------------------------------
 def test_head_roll_defaults_are_the_fit_to_the_12dof_passenger():
     result = fit()
-    p = passengers.headroll.HeadRollParams()
+    p = alt_passengers.headroll.HeadRollParams()
     for name in ("K", "omega_n", "zeta"):
         assert getattr(p, name) == pytest.approx(result[name], rel=1e-6), name
 
 
 def test_body_defaults_are_the_12dof_occupant_lumped():
     lumped = defaults_from_12dof()
-    for params in (passengers.rigid.RigidParams, passengers.headroll.HeadRollParams,
-                   passengers.driver.DriverParams):
+    for params in (alt_passengers.rigid.RigidParams, alt_passengers.headroll.HeadRollParams,
+                   alt_passengers.driver.DriverParams):
         p = params()
         for name, value in lumped.items():
             assert getattr(p, name) == pytest.approx(value, rel=1e-9), (params, name)

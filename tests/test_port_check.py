@@ -142,7 +142,7 @@ def test_a_plain_pythonfmu_build_lacks_units_and_is_refused(tmp_path, fmu_dir):
     """pythonfmu writes no units: the checker names every port (docs/fmus.md)."""
     out = subprocess.run(
         [sys.executable, "-m", "pythonfmu", "build", "-f", str(EXAMPLE), "-d", str(tmp_path),
-         str(ROOT / "fmi_slave")], capture_output=True, text=True, cwd=tmp_path)
+         str(ROOT / "mscosim_slave")], capture_output=True, text=True, cwd=tmp_path)
     path = tmp_path / "PassengerExample.fmu"
     assert path.is_file(), (out.stdout, out.stderr)
     report = check_fmu(path, "passenger")

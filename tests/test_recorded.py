@@ -21,7 +21,7 @@ from orchestrator.inputs.scenario import from_dict, load
 from orchestrator.recordings import recorded_synth as rs
 from orchestrator.recordings.imu_replay import derivative, mounting
 from passenger_fmu.seat_motion import seat_specific_force
-from recorded_vehicle.core import (
+from recorded_vehicle_fmu.core import (
     OUTPUT_NAMES,
     MotionTable,
     RecordedModel,

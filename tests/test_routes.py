@@ -12,9 +12,9 @@ import pytest
 
 from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import from_dict
-from routes.geometry import clothoid
-from routes.readers import RouteError, read_csv, read_gpx, read_segments, read_xodr
-from routes.speed_policy import comfort_profile, table_profile
+from orchestrator.roads.geometry import clothoid
+from orchestrator.roads.readers import RouteError, read_csv, read_gpx, read_segments, read_xodr
+from orchestrator.roads.speed_policy import comfort_profile, table_profile
 
 R = 100.0  # m, the hand-computed arc of the reader checks
 

@@ -109,8 +109,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fmi_slave.jit import ENABLED as _JIT
-from fmi_slave.jit import buffer, jit, vector
+from mscosim_slave.jit import ENABLED as _JIT
+from mscosim_slave.jit import buffer, jit, vector
 
 from .params import VehicleParams
 from .seat import seat_acceleration, seat_velocity
@@ -578,7 +578,7 @@ def _substeps(k, x, h: float) -> int:
 @jit
 def _advance(k, x, u0, u1, h: float, n: int, out) -> float:
     """RK4 over n substeps of h / n, input linear from u0 to u1, into ``out`` (vectors of
-    :func:`fmi_slave.jit.vector`; ``k`` the constants of _K_NAMES). Returns the sum of
+    :func:`mscosim_slave.jit.vector`; ``k`` the constants of _K_NAMES). Returns the sum of
     the new state: not finite if any state is not."""
     if n <= 0:
         n = _substeps(k, x, h)
@@ -768,7 +768,7 @@ _F64 = np.dtype(np.float64)
 
 
 def _as_floats(values: ArrayLike, size: int, what: str, optional: int = 0) -> Any:
-    """A kernel vector (:func:`fmi_slave.jit.vector`: float64 array for numba, plain floats
+    """A kernel vector (:func:`mscosim_slave.jit.vector`: float64 array for numba, plain floats
     for Python) of ``size`` entries; up to ``optional`` trailing entries may be left out,
     they are 0."""
     if _JIT:

@@ -57,7 +57,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from fmi_slave.jit import jit
+from mscosim_slave.jit import jit
 
 #: The seat port (vehicle -> passenger, orchestrator.cosim.connections.VEHICLE_TO_PASSENGER order).
 SEAT_PORT: tuple[str, ...] = ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate",

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from fmi_slave.jit import jit, nonfinite
+from mscosim_slave.jit import jit, nonfinite
 from vehicle_fmu.dynamics import (
     INPUT_NAMES,
     OUTPUT_NAMES,
@@ -96,5 +96,5 @@ class TiltingSeatVehicle:
         return np.concatenate([y, tilt, port])
 
     def kernel(self, h: float) -> tuple[Any, tuple[Any, ...]]:
-        """The FMU's fused step (fmi_slave.core_slave.FusedModel); the same for every ``h``."""
+        """The FMU's fused step (mscosim_slave.core_slave.FusedModel); the same for every ``h``."""
         return _advance_seat, (self.core._k, float(self.axis_height))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from fmi_slave.core_slave import CoreSlave, Var
+from mscosim_slave.core_slave import CoreSlave, Var
 from vehicle_fmu.dynamics import OUTPUT_NAMES
 from vehicle_fmu.params import VehicleParams
 from vehicle_fmu.seat import SEAT_PORT

@@ -13,7 +13,7 @@ It shows the three parts every passenger FMU of the project has:
 2. the passenger port of docs/fmus.md: all 12 seat-port inputs declared (even those not
    used), the 13 head-port and seat-reaction outputs, with the units of
    ``orchestrator.cosim.connections.ROLE_PORTS["passenger"]``;
-3. a thin slave (``PassengerExample``) deriving from ``fmi_slave.core_slave.CoreSlave``: tables
+3. a thin slave (``PassengerExample``) deriving from ``mscosim_slave.core_slave.CoreSlave``: tables
    of ``Var`` (name, unit, description, start) and ``make_params`` / ``make_model``. The base
    registers the variables, validates the parameters at the end of initialisation, holds the
    inputs first-order, refuses non-finite inputs and never raises into pythonfmu.
@@ -26,7 +26,7 @@ Build and check (from the checkout's root):
     mscosim run scenarios/zamzuri.toml --passenger fmus/PassengerExample.fmu
 
 Plain pythonfmu also builds it (``pythonfmu build -f docs/examples/passenger_example.py
-fmi_slave``), and that FMU runs in any FMI host, but pythonfmu writes no units and no
+mscosim_slave``), and that FMU runs in any FMI host, but pythonfmu writes no units and no
 InitialUnknowns: ``fmpy validate`` and ``mscosim check-fmu`` then report the missing units,
 and ``mscosim run`` refuses it. The project's pipeline adds them.
 """
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fmi_slave.core_slave import CoreSlave, Var
+from mscosim_slave.core_slave import CoreSlave, Var
 
 INPUT_NAMES = ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate", "roll_acc",
                "yaw_rate", "seat_ax", "pitch", "pitch_rate", "pitch_acc")

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from routes.geometry import clothoid
-from routes.readers import read_segments
-from routes.speed_policy import comfort_profile
+from orchestrator.roads.geometry import clothoid
+from orchestrator.roads.readers import read_segments
+from orchestrator.roads.speed_policy import comfort_profile
 
 OUT = Path(__file__).resolve().parents[2] / "scenarios" / "roads"
 

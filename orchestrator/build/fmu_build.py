@@ -11,7 +11,7 @@ Python caches modules by name for the whole process, so an FMU whose bundled mod
 names with another FMU's, or with the host's installed packages, would silently run the other
 code (pythonfmu upstream issue #228). The build therefore renames everything it bundles with a
 tag derived from the sources: the slave script ``<stem>_<tag>``, each core package
-``<package>_<tag>`` and the shared adapter ``_fmi_slave_<tag>``, rewriting the imports to
+``<package>_<tag>`` and the shared adapter ``_mscosim_slave_<tag>``, rewriting the imports to
 match. Only ``pythonfmu`` itself keeps its name (its own loader needs it).
 """
 
@@ -56,7 +56,7 @@ class FmuSpec:
 
     @property
     def packages(self) -> tuple[str, ...]:
-        return (self.package, *self.extra_packages, "fmi_slave")
+        return (self.package, *self.extra_packages, "mscosim_slave")
 
     @property
     def filename(self) -> str:
@@ -67,23 +67,24 @@ FMUS: tuple[FmuSpec, ...] = (
     FmuSpec("Vehicle", "vehicle_fmu", "vehicle_slave.py", 0.01, 20.0),
     FmuSpec("Passenger12DOF", "passenger_fmu", "passenger12dof_slave.py", 0.01, 20.0),
     FmuSpec("SVC", "svc_fmu", "svc_slave.py", 0.01, 600.0),
-    FmuSpec("PassengerRigid", "passengers.rigid", "passenger_rigid_slave.py", 0.01, 20.0,
+    FmuSpec("PassengerRigid", "alt_passengers.rigid", "passenger_rigid_slave.py", 0.01, 20.0,
             extra_packages=("passenger_fmu",)),
-    FmuSpec("PassengerHeadRoll", "passengers.headroll", "passenger_headroll_slave.py", 0.01, 20.0,
-            extra_packages=("passengers.rigid", "passenger_fmu")),
-    FmuSpec("PassengerDriver", "passengers.driver", "passenger_driver_slave.py", 0.01, 20.0,
-            extra_packages=("passengers.rigid", "passenger_fmu")),
-    FmuSpec("Driver", "route_driver", "route_driver_slave.py", 0.01, 20.0),
-    FmuSpec("ScenarioCommands", "scenario_commands", "scenario_commands_slave.py", 0.01,
+    FmuSpec("PassengerHeadRoll", "alt_passengers.headroll", "passenger_headroll_slave.py", 0.01,
+            20.0, extra_packages=("alt_passengers.rigid", "passenger_fmu")),
+    FmuSpec("PassengerDriver", "alt_passengers.driver", "passenger_driver_slave.py", 0.01, 20.0,
+            extra_packages=("alt_passengers.rigid", "passenger_fmu")),
+    FmuSpec("Driver", "driver_fmu", "route_driver_slave.py", 0.01, 20.0),
+    FmuSpec("ScenarioCommands", "scenario_commands_fmu", "scenario_commands_slave.py", 0.01,
             20.0),
-    FmuSpec("PassiveController", "controllers.passive", "passive_controller_slave.py", 0.05,
-            20.0, extra_packages=("controllers.common",)),
-    FmuSpec("ActiveRollController", "controllers.active_roll", "active_roll_controller_slave.py",
-            0.05, 20.0, extra_packages=("controllers.common",)),
-    FmuSpec("TiltingSeatController", "controllers.tilting_seat",
+    FmuSpec("PassiveController", "controller_fmus.passive", "passive_controller_slave.py", 0.05,
+            20.0, extra_packages=("controller_fmus.common",)),
+    FmuSpec("ActiveRollController", "controller_fmus.active_roll",
+            "active_roll_controller_slave.py", 0.05, 20.0,
+            extra_packages=("controller_fmus.common",)),
+    FmuSpec("TiltingSeatController", "controller_fmus.tilting_seat",
             "tilting_seat_controller_slave.py", 0.05, 20.0,
-            extra_packages=("controllers.common",)),
-    FmuSpec("RecordedVehicle", "recorded_vehicle", "recorded_vehicle_slave.py", 0.02, 20.0),
+            extra_packages=("controller_fmus.common",)),
+    FmuSpec("RecordedVehicle", "recorded_vehicle_fmu", "recorded_vehicle_slave.py", 0.02, 20.0),
 )
 
 
@@ -143,9 +144,9 @@ def source_digest(spec: FmuSpec) -> str:
 def _staged_names(spec: FmuSpec) -> dict[str, str]:
     """Bundled name of each package and of the slave module."""
     tag = source_digest(spec)[:10]
-    # A role folder's package (passengers.rigid) is bundled flat: passengers_rigid_<tag>.
+    # A role folder's package (alt_passengers.rigid) is bundled flat: alt_passengers_rigid_<tag>.
     names = {p: f"{p.replace('.', '_')}_{tag}" for p in spec.packages}
-    names["fmi_slave"] = f"_fmi_slave_{tag}"
+    names["mscosim_slave"] = f"_mscosim_slave_{tag}"
     names[""] = f"{Path(spec.slave).stem}_{tag}"
     return names
 

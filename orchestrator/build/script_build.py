@@ -2,9 +2,9 @@
 
 :func:`orchestrator.build.fmu_build.build_fmu` builds the project's own FMUs from a package. A new
 passenger (see docs/fmus.md and docs/examples/passenger_example.py) is often one file: a
-:class:`fmi_slave.core_slave.CoreSlave` subclass with its core. :func:`build_script` wraps that
+:class:`mscosim_slave.core_slave.CoreSlave` subclass with its core. :func:`build_script` wraps that
 file in a throw-away package named after it and builds it like the project's FMUs: the script
-and the adapter :mod:`fmi_slave` are bundled under names tagged with the sources' digest, and
+and the adapter :mod:`mscosim_slave` are bundled under names tagged with the sources' digest, and
 the model description gets units, descriptions, InitialUnknowns and a source-derived GUID, so
 the FMU passes ``fmpy validate`` and ``mscosim check-fmu``.
 

@@ -9,7 +9,7 @@ pitch, pitch_rate, pitch_acc), which the seed's constant-speed car does not have
 
 from __future__ import annotations
 
-from controllers.common.ports import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
+from controller_fmus.common.ports import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
 
 #: The three roles, upstream first (the Gauss-Seidel order).
 ROLES: tuple[str, ...] = ("vehicle", "passenger", "svc")

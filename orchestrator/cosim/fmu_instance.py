@@ -157,7 +157,7 @@ class FmuInstance:
                 f"{self.path.name} refused its parameters ({exc}): {self.last_message()}"
             ) from None
         self._initialized = True
-        # pythonfmu cannot return fmi2Error without crashing (fmi_slave/core_slave.py), so
+        # pythonfmu cannot return fmi2Error without crashing (mscosim_slave/core_slave.py), so
         # the project's FMUs log the error and discard steps: treat a logged error as refusal.
         errors = [m for m in self.messages[logged:] if m.startswith(("[ERROR]", "[FATAL]"))]
         if errors:

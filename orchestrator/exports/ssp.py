@@ -4,7 +4,7 @@
 
     SystemStructure.ssd        the components, their one-way wiring, a DefaultExperiment
                                with the communication step (libcosim's annotation)
-    resources/ScenarioCommands.fmu   the command source (scenario_commands/), or
+    resources/ScenarioCommands.fmu   the command source (scenario_commands_fmu/), or
     resources/Driver.fmu             the route driver for a scenario with a [route]
     resources/Vehicle.fmu      the FMUs as built by ``mscosim build``
     resources/Passenger12DOF.fmu   (or the scenario's passenger FMU)

@@ -7,7 +7,7 @@ Both exports (the SSP archive, :mod:`orchestrator.exports.ssp`; the container FM
   system runs with no input from the host. A scenario with a ``[route]`` gets the route
   driver (``Driver.fmu``, closed loop: the vehicle's pose in, ``steer`` and ``ax_cmd`` out),
   its road shipped as ``resources/route.csv`` inside the driver FMU; any other scenario gets
-  ``ScenarioCommands.fmu`` (scenario_commands/): its steering and, with a ``[speed]``
+  ``ScenarioCommands.fmu`` (scenario_commands_fmu/): its steering and, with a ``[speed]``
   profile, the speed controller of the master (``ax_cmd`` from the vehicle's ``speed``), the
   table shipped as ``resources/commands.csv`` inside that FMU. Both FMUs read those files
   only when their String parameter is empty: FMPy's SSP master sets no String parameters
@@ -18,7 +18,7 @@ Both exports (the SSP archive, :mod:`orchestrator.exports.ssp`; the container FM
 
 The command source's ``lead`` is set to one communication step: FMPy's masters (SSP and
 container) are Jacobi and give a source's output to the vehicle one step after it was
-computed (scenario_commands/core.py). The driver keeps its parameters: its commands reach the
+computed (scenario_commands_fmu/core.py). The driver keeps its parameters: its commands reach the
 vehicle one step later than in the orchestrator (which steps the driver first and hands its
 commands to the vehicle in the same step), a part of the loop's delay docs/ssp.md measures.
 """
@@ -106,7 +106,7 @@ def command_table(scenario: Scenario) -> bytes:
     """The scenario's steering (and speed controller's reference) on its step grid, one step
     past the end (a Jacobi master's lead reads it there)."""
     from orchestrator.cosim.master import _speed_controller
-    from scenario_commands.core import CommandTable
+    from scenario_commands_fmu.core import CommandTable
 
     h = scenario.step
     times = np.arange(int(round(scenario.duration / h)) + 2) * h

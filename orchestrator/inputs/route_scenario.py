@@ -65,7 +65,7 @@ class RouteSpec:
     """A scenario's route, resolved: the driver's table and what the summary reports."""
 
     table: str
-    """Route table (CSV text, route_driver.core.RouteTable) for the driver's ``route``."""
+    """Route table (CSV text, driver_fmu.core.RouteTable) for the driver's ``route``."""
     length: float
     """m."""
     travel_time: float
@@ -122,7 +122,7 @@ def xodr_choice(table: Mapping[str, Any], source: str) -> tuple[list[str] | None
 
 def read_line(table: Mapping[str, Any], source: str, base: Path | None):
     """(centre line, recorded speeds or None, description) of the route table's source."""
-    from routes import readers
+    from orchestrator.roads import readers
 
     kind = table.get("source")
     if kind not in SOURCES:
@@ -177,8 +177,8 @@ def read_speed_table(path: Path) -> tuple[str, np.ndarray, np.ndarray]:
 
 
 def speed_profile(table: Mapping[str, Any], line, recorded, source: str, base: Path | None):
-    """The route's speed policy (routes.speed_policy.SpeedProfile)."""
-    from routes import speed_policy as sp
+    """The route's speed policy (orchestrator.roads.speed_policy.SpeedProfile)."""
+    from orchestrator.roads import speed_policy as sp
 
     kind = table.get("speed", "comfort")
     if kind not in SPEEDS:
@@ -243,7 +243,7 @@ def driver_defaults(vehicle: Mapping[str, float]) -> dict[str, float]:
 def parse_route(value: Any, source: str, base: Path | None,
                 vehicle: Mapping[str, float]) -> RouteSpec:
     """Read the ``[route]`` table into a :class:`RouteSpec`."""
-    from route_driver.core import DriverParams, RouteTable
+    from driver_fmu.core import DriverParams, RouteTable
 
     if not isinstance(value, dict):
         raise _err(source, "", "must be a table")

@@ -27,7 +27,7 @@ level road on average). The sideslip acceleration dV/dt is not known without a v
 so phi_ref errs in transients; tau = 10 s passes 8 % of that error at 0.2 Hz and lets a
 residual gyro bias of 0.03 deg/s tilt the estimate by 0.3 deg.
 Discretised by the bilinear transform (scipy.signal.bilinear, lfilter). The passenger sees
-the measured specific force whatever the estimate (recorded_vehicle.core).
+the measured specific force whatever the estimate (recorded_vehicle_fmu.core).
 """
 
 from __future__ import annotations
@@ -135,10 +135,10 @@ def attitude(f: np.ndarray, w: np.ndarray, speed: np.ndarray | None, h: float,
 
 def motion_table(spec: Any, log: rl.RecordedLog, duration: float, h: float) -> Any:
     """The RecordedVehicle's motion table on the grid k h, 0 <= k h <= duration."""
-    from recorded_vehicle.core import MotionTable
+    from recorded_vehicle_fmu.core import MotionTable
 
     times = np.arange(int(round(duration / h)) + 1) * h
-    from recorded_vehicle.core import transfer
+    from recorded_vehicle_fmu.core import transfer
 
     f, w = body_imu(spec, log, times)
     dw = derivative(w, h, spec.derivative_window_s)
@@ -172,7 +172,7 @@ def _column(df: pd.DataFrame, name: str) -> np.ndarray:
 def model_at_sensor(df: pd.DataFrame, r: np.ndarray, g: float) -> tuple[np.ndarray, np.ndarray]:
     """(specific force, angular velocity) the vehicle model gives at the sensor r (m from the
     CG): the CG's acceleration plus gravity, moved by the rigid lever arm."""
-    from recorded_vehicle.core import gravity_body, transfer
+    from recorded_vehicle_fmu.core import gravity_body, transfer
 
     a_cg = np.column_stack([_column(df, n) for n in ("long_acc", "lat_acc", "heave_acc")])
     w = np.column_stack([_column(df, n) for n in ("roll_rate", "pitch_rate", "yaw_rate")])

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from routes.geometry import CentreLine, clothoid
+from orchestrator.roads.geometry import CentreLine, clothoid
 
 LANE = 3.75  # m, motorway lane width
 SHOULDER = 2.5  # m
