@@ -89,10 +89,7 @@ class CoreSlave(Fmi2Slave):
         self._x = np.zeros(0)
         self._u_prev = np.zeros(len(self.INPUTS))
         self._failed = False
-        # Every variable is a Real registered in order, so a value reference indexes this.
-        self._vr_names = [v.name for v in (*self.PARAMETERS, *self.INPUTS, *self.OUTPUTS)]
         self._input_names = [v.name for v in self.INPUTS]
-        self._output_names = [v.name for v in self.OUTPUTS]
         # The values the host reads and writes, by value reference: inputs and outputs are
         # slices of it, so a step moves them with one slice copy each (the attributes set
         # above give pythonfmu the start values at build time and are not updated after).

@@ -31,7 +31,7 @@ import numpy as np
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-try:  # numba is optional (the "fast" extra)
+try:  # numba is a dependency, but a host may fail to load it (llvmlite): then interpret
     import numba
     from numba.core import caching as _caching
 except Exception:  # noqa: BLE001 - missing, or unloadable in this host (llvmlite): interpret

@@ -178,7 +178,7 @@ def resolve_role_fmu(name: str, role: str, fmu_dir: Path, flag: str,
                      base_dir: Path | None = None) -> Path:
     """The FMU file ``name`` (a path, or a bare name in ``fmu_dir``) checked against the port
     contract of ``role``; a UserError naming ``flag`` otherwise."""
-    from orchestrator.cosim.master import resolve_fmu
+    from orchestrator.cosim.fmu_files import resolve_fmu
     from orchestrator.cosim.port_check import check_fmu
 
     path = resolve_fmu(name, fmu_dir, base_dir).resolve()
@@ -239,3 +239,10 @@ def add_engine(p: argparse.ArgumentParser, workers_help: str) -> None:
     p.add_argument("--workers", type=WORKERS, help=workers_help)
     p.add_argument("--scheduler", type=scheduler, help="address of a running Dask scheduler, "
                    "e.g. tcp://HOST:8786 (default: a local cluster)")
+
+
+def fmu_dir_of(args: argparse.Namespace) -> Path:
+    """The FMU folder a command was given (``--fmus``), else the default build folder."""
+    from orchestrator.build import fmu_build
+
+    return Path(args.fmus) if getattr(args, "fmus", None) else fmu_build.default_fmu_dir()

@@ -63,12 +63,6 @@ def _cmd_msi(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fmu_dir(args: argparse.Namespace) -> Path:
-    from orchestrator.build import fmu_build
-
-    return Path(args.fmus) if getattr(args, "fmus", None) else fmu_build.default_fmu_dir()
-
-
 def _role_fmus(args: argparse.Namespace, base_dir: Path | None = None) -> dict[str, Path]:
     """The FMUs given by role flags (--passenger, --driver, --controller), found (a path, or a
     bare name in the FMU folder) and checked against their role before any ride."""
@@ -78,7 +72,7 @@ def _role_fmus(args: argparse.Namespace, base_dir: Path | None = None) -> dict[s
         return {}
     from orchestrator.build import fmu_build
 
-    fmu_dir = fmu_build.ensure_fmus(_fmu_dir(args))
+    fmu_dir = fmu_build.ensure_fmus(A.fmu_dir_of(args))
     return {role: A.resolve_role_fmu(name, role, fmu_dir, f"--{role}", base_dir)
             for role, name in given.items()}
 
@@ -114,7 +108,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         result = run_reference(scenario)
     else:
-        result = run_scenario(scenario, _fmu_dir(args), progress=True)
+        result = run_scenario(scenario, A.fmu_dir_of(args), progress=True)
     print_summary(result)
     paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
                             out, "--out", scenario.name)
@@ -134,7 +128,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         s = load(reproduce.scenario_path("CASE2-2"))
         s = s.replace(duration=args.duration or 60.0, **({"step": args.step} if args.step
                                                          else {}))
-        figures = bond(s, _fmu_dir(args), out)
+        figures = bond(s, A.fmu_dir_of(args), out)
         print(f"one-way against two-way coupling, {s.name}, {s.duration:g} s:")
         print(f"  lateral velocity RMS difference {figures['lat_vel_rms_diff_pct']:.3f} %")
         print(f"  roll rate RMS difference        {figures['roll_rate_rms_diff_pct']:.3f} %")
@@ -142,12 +136,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"wrote {out / 'bond.json'}, {out / 'bond.png'}")
         return 0
     if args.what == "table1":
-        table = reproduce.table1(out, _fmu_dir(args), args.duration, args.step, args.workers,
+        table = reproduce.table1(out, A.fmu_dir_of(args), args.duration, args.step, args.workers,
                                  args.scheduler)
         print(reproduce._markdown(table))
         print(f"wrote {out / 'table1.csv'}, {out / 'table1.md'} and the Fig. 15 plots in {out}")
         return 0 if table["complete"].all() else 3
-    result = reproduce.zamzuri(out, _fmu_dir(args), args.duration)
+    result = reproduce.zamzuri(out, A.fmu_dir_of(args), args.duration)
     s = result.summary
     print(f"Zamzuri validation: steering {s['calibrated_steer_amplitude_deg']:.3f} deg gives a "
           f"lateral acceleration amplitude of {s['lat_acc_amplitude']:.3f} m/s² "
@@ -168,7 +162,7 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
 
     check_output_dir(out, "--out")
     steps = tuple(args.steps) if args.steps else STEPS
-    table = convergence(scenario, _fmu_dir(args), steps, out)
+    table = convergence(scenario, A.fmu_dir_of(args), steps, out)
     print(markdown(table))
     print(f"wrote {out}")
     return 0

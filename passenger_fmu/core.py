@@ -235,8 +235,6 @@ class Matrices:
     """Module centre heights above the seat point, m."""
     preloads: dict[str, float]
     """Static compressive force of each vertical element under 1 g, N."""
-    backrest_offset: float
-    """Backrest contact height above B2's centre, m."""
 
 
 def _unit(i: int) -> Array:
@@ -325,7 +323,7 @@ def assemble(p: PassengerParams) -> Matrices:
         Bw[iy(i), 2] = masses[i] * centres[i]
         Bw[ith(i), 2] = -inertias[i]
     return Matrices(M=M, K=K, G=G, C=C, Bw=Bw, elements=tuple(elements), centres=centres,
-                    preloads=preloads, backrest_offset=float(e_back))
+                    preloads=preloads)
 
 
 # Rows of the linear output map y_lin = Cl x + Dl w + l0 (before the head-frame rotation).

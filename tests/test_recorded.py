@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import recorded_synth as rs
 from scipy.spatial.transform import Rotation
 
 from orchestrator.cli import main
 from orchestrator.cosim.master import run_scenario
 from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import from_dict, load
-from orchestrator.recordings import recorded_synth as rs
 from orchestrator.recordings.imu_replay import derivative, mounting
 from passenger_fmu.seat_motion import seat_specific_force
 from recorded_vehicle_fmu.core import (

@@ -8,6 +8,7 @@ the motion replay of a rigid-passenger ride against the ride.
 from __future__ import annotations
 
 import json
+import sys
 import tempfile
 from pathlib import Path
 
@@ -15,9 +16,12 @@ import numpy as np
 
 from orchestrator.cosim.master import run_scenario
 from orchestrator.inputs.scenario import from_dict
-from orchestrator.recordings import recorded_synth as rs
 
 ROOT = Path(__file__).resolve().parents[2]
+# The generator of test data lives with the tests, not in the installed package.
+sys.path.insert(0, str(ROOT / "tests"))
+import recorded_synth as rs  # noqa: E402
+
 CHANNELS = ("yaw_rate", "lat_acc", "roll_rate", "long_acc")
 
 

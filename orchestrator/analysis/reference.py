@@ -64,7 +64,6 @@ class ReferenceSystem:
         x0 = self.initial_state()
         rest = self.passenger.outputs(x0[_NV:_NV + 24], np.zeros(len(P_IN)))
         self.rest_reaction = rest[_P_TO_V]
-        self.n_v, self.n_p = _NV, 24
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate((self.vehicle.initial_state(), self.passenger.initial_state(),

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -153,6 +152,3 @@ def effort_summary(df: pd.DataFrame, clipped_steps: int, h: float) -> dict[str, 
         out["head_fy_peak"] = float(np.max(np.abs(fy)))
     return out
 
-
-def controller_name(path: Path) -> str:
-    return Path(path).name

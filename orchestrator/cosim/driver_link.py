@@ -14,7 +14,7 @@ from orchestrator.inputs.route_scenario import CAR_PARAMETERS
 
 
 def driver_path(scenario, fmu_dir: Path) -> Path:
-    from orchestrator.cosim.master import resolve_fmu
+    from orchestrator.cosim.fmu_files import resolve_fmu
     from orchestrator.cosim.port_check import check_role
 
     path = resolve_fmu(scenario.route.driver_fmu, fmu_dir, scenario.base_dir)

@@ -6,7 +6,8 @@ the new time (no lag per link); a Jacobi step (every FMU fed the outputs of the 
 is there for comparison. Values move in one ``setReal`` and one ``getReal`` call per FMU and
 step. In two-way coupling the passenger's seat reactions reach the vehicle one step late (the
 loop is closed explicitly across a step: pythonfmu FMUs cannot roll back, and the passenger
-is 5 % of the car's mass, so an iteration would buy nothing; docs/coupling.md measures it).
+is 5 % of the car's mass, so an iteration would buy nothing; docs/convergence.md, "Two-way
+coupling", measures it).
 
 On an FMU error or Ctrl-C the rows computed so far are kept in the result, which says so.
 """
@@ -26,6 +27,7 @@ import pandas as pd
 from threadpoolctl import threadpool_limits
 
 from orchestrator.cosim import connections as conn
+from orchestrator.cosim.fmu_files import resolve_fmu
 from orchestrator.cosim.fmu_instance import FmuInstance, deferred_interrupt
 from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import Scenario, coerce
@@ -50,17 +52,6 @@ class Result:
     summary: dict[str, Any] = field(default_factory=dict)
     complete: bool = True
     message: str = ""
-
-
-def resolve_fmu(name: str, fmu_dir: Path, base_dir: Path | None = None) -> Path:
-    """An FMU path: as given if it exists, else relative to the scenario, else in fmu_dir."""
-    path = Path(name)
-    for candidate in (path, (base_dir / path) if base_dir else None, fmu_dir / path):
-        if candidate is not None and candidate.is_file():
-            return candidate
-    raise UserError(f"FMU {name} not found (looked in {fmu_dir}"
-                    f"{' and ' + str(base_dir) if base_dir else ''}); build it with "
-                    "`mscosim build` or give its path")
 
 
 def role_fmus(scenario: Scenario, fmu_dir: Path) -> dict[str, Path]:

@@ -155,7 +155,7 @@ def _refuse(scenario: Scenario, open_inputs: bool) -> None:
 
 def _source(scenario: Scenario, fmu_dir: Path) -> tuple[str, Path, bytes, dict[str, float]]:
     """(role, FMU file, FMU bytes with the table, parameters) of the command source."""
-    from orchestrator.cosim.master import resolve_fmu
+    from orchestrator.cosim.fmu_files import resolve_fmu
 
     initial_speed = float(scenario.vehicle_params().initial_speed)
     if scenario.route is not None:

@@ -85,10 +85,10 @@ def markdown(table: pd.DataFrame) -> str:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from orchestrator.cli import _fmu_dir
+    from orchestrator.arguments import fmu_dir_of
 
     out = Path(args.out)
-    table = compare([Path(p) for p in args.scenarios], _fmu_dir(args), out, args.duration,
+    table = compare([Path(p) for p in args.scenarios], fmu_dir_of(args), out, args.duration,
                     args.workers, args.scheduler)
     print(markdown(table))
     print(f"wrote {out / 'compare.csv'}, {out / 'compare.md'}, {out / 'compare_msi.png'}")

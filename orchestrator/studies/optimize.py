@@ -209,15 +209,15 @@ def _report(study: Any, base: Any, fixed: dict[str, float], fmu_dir: Path, objec
 
 
 def _cmd(args: argparse.Namespace) -> int:
+    from orchestrator.arguments import fmu_dir_of
     from orchestrator.build import fmu_build
-    from orchestrator.cli import _fmu_dir
     from orchestrator.exports.output_paths import check_output_dir
     from orchestrator.inputs.scenario import load
 
     scenario = load(args.scenario)
     if args.duration:
         scenario = scenario.replace(duration=args.duration)
-    fmu_dir = fmu_build.ensure_fmus(_fmu_dir(args))
+    fmu_dir = fmu_build.ensure_fmus(fmu_dir_of(args))
     controller = A.resolve_role_fmu(args.controller, "controller", fmu_dir, "--controller",
                                     scenario.base_dir)
     out = check_output_dir(args.out or Path("out") / f"optimize_{scenario.name}", "--out")

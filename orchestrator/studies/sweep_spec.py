@@ -453,8 +453,8 @@ def resolve(spec: SweepSpec, fmu_dir: Path | None = None) -> list[Ride]:
 
 def check_fmus(spec: SweepSpec, rides: Sequence[Ride], base: Scenario, fmu_dir: Path) -> None:
     """Each ride's passenger FMU exists and knows its passenger parameters."""
+    from orchestrator.cosim.fmu_files import resolve_fmu
     from orchestrator.cosim.fmu_instance import load_model_description
-    from orchestrator.cosim.master import resolve_fmu
 
     known: dict[str, set[str]] = {}
     for ride in rides:

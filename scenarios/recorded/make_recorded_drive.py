@@ -1,6 +1,6 @@
 """Make the synthetic recorded drive scenarios/recorded/drive.csv (docs/recorded.md).
 
-The model drives itself with known steering and speed (orchestrator.recordings.recorded_synth
+The model drives itself with known steering and speed (tests/recorded_synth.py
 .winding_drive: 5 s standing, up to 50 km/h, winding road, back to standing), and its motion
 is written as a 100 Hz log: an IMU at the centre console (0.35 m ahead of the CG, 0.25 m
 above it) mounted with 2 deg roll and -3 deg pitch, with bias and white noise, in
@@ -16,12 +16,15 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import tempfile
 from pathlib import Path
 
-from orchestrator.recordings import recorded_synth as rs
-
 HERE = Path(__file__).resolve().parent
+# The generator of test data lives with the tests, not in the installed package.
+sys.path.insert(0, str(HERE.parents[1] / "tests"))
+import recorded_synth as rs  # noqa: E402
+
 DURATION_S, STEP_S, STEERING_RATIO = 120.0, 0.01, 15.0
 SENSOR = rs.Sensor(position=(0.35, 0.0, 0.25), tilt_deg=(2.0, -3.0),
                    accel_bias=(0.05, -0.03, 0.02),
