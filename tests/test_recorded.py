@@ -187,6 +187,20 @@ def test_an_empty_cell_is_bridged_and_reported(tmp_path: Path,
     assert s.recording.log().channels["acc_y"].at(np.array([0.4]))[0] == pytest.approx(0.2)
 
 
+def test_jittering_time_stamps_are_not_counted_as_gaps(tmp_path: Path) -> None:
+    """A CAN-like channel whose intervals spread from 5 to 20 ms (median 12.5 ms) has no
+    missing sample in that spread; one real dropout of 100 ms is the one gap reported."""
+    rng = np.random.default_rng(7)
+    steps = rng.uniform(0.005, 0.020, 800)
+    steps[400] = 0.100
+    log = _log(801)
+    log["t"] = np.concatenate(([0.0], np.cumsum(steps)))
+    notes = " | ".join(_load(tmp_path, log).recording.log().notes)
+    assert "jitter" in notes
+    assert "acc_x (column 'ax'): 1 gap (longest 0.1 s" in notes
+    assert "between lines 402 and 403" in notes
+
+
 def test_text_in_a_cell_is_refused_naming_line_and_column(tmp_path: Path) -> None:
     log = _log().astype(object)
     log.loc[7, "gx"] = "abc"

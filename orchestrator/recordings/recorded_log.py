@@ -251,10 +251,13 @@ def _channel(frame: pd.DataFrame, values: np.ndarray, ch: str, column: str, fmt:
                         "the gap, or raise [recording] max_gap_s")
     inner = np.diff(tv)
     typical = float(np.median(inner))
-    bridged = inner > 1.5 * typical
+    # A gap is a missing sample: 1.5 intervals, the interval being the 95th percentile where
+    # the time stamps jitter (a CAN channel's spacing spreads over 2.5 intervals as it comes;
+    # counting that spread as gaps would bury the real dropouts among hundreds).
+    bridged = inner > 1.5 * max(typical, float(np.percentile(inner, 95)))
     if bridged.any():
-        first = int(np.argmax(bridged))
-        notes.append(f"{ch} (column {column!r}): {int(bridged.sum())} gaps (longest "
+        first, count = int(np.argmax(bridged)), int(bridged.sum())
+        notes.append(f"{ch} (column {column!r}): {count} gap{'s' if count > 1 else ''} (longest "
                      f"{inner.max():.3g} s, sampling interval {typical:.3g} s) bridged by "
                      f"linear interpolation, the first between lines {lv[first]} and "
                      f"{lv[first + 1]}")
