@@ -79,21 +79,23 @@ class SVC(CoreSlave):
             "9.81 upright", GRAVITY),
     )
 
-    _waiting = False
-    """Whether no input with a specific force has arrived since initialisation."""
-
     def exit_initialization_mode(self) -> None:
         super().exit_initialization_mode()
-        self._waiting = True
+        step = self._fused  # None only when initialisation was refused
+        if step is None:
+            return
+        values, in0, out0, rest = self._values, self._in0, self._out0, list(self._u_prev)
 
-    def do_step(self, current_time: float, step_size: float) -> bool:
-        if self._waiting:
-            inputs = self._values[self._in0:self._out0]
-            if any(inputs):
-                self._waiting = False
-            else:  # no input yet (module docstring): hold the rest input
-                self._values[self._in0:self._out0] = list(self._u_prev)
-        return super().do_step(current_time, step_size)
+        def first_input(current_time: float, step_size: float) -> bool:
+            # Until an input arrives (module docstring): hold the rest input. Then the fused
+            # step takes over, so the check costs nothing on the steps of the ride.
+            if any(values[in0:out0]):
+                self._fused = step
+            else:
+                values[in0:out0] = rest
+            return step(current_time, step_size)
+
+        self._fused = first_input
 
     def make_params(self, values: dict[str, float]) -> SVCParams:
         values = dict(values)

@@ -28,9 +28,9 @@ class DriverLink:
     def __init__(self, driver: FmuInstance, vehicle: FmuInstance, scenario,
                  vehicle_outputs: Sequence[str]) -> None:
         self.fmu = driver
-        self.outputs = [v.name for v in driver.md.modelVariables if v.causality == "output"]
-        vehicle_inputs = [v.name for v in vehicle.md.modelVariables if v.causality == "input"]
-        links = driver_links(vehicle_inputs, self.outputs, route_climbs(scenario.route.table))
+        self.outputs = driver.names("output")
+        links = driver_links(vehicle.names("input"), self.outputs,
+                             route_climbs(scenario.route.table))
         #: The vehicle inputs the driver commands, in the order of :meth:`step`'s result.
         self.vehicle_inputs = [d for _, d in links]
         index = {n: i for i, n in enumerate(vehicle_outputs)}

@@ -122,6 +122,11 @@ class FmuInstance:
             ) from None
 
     # -- helpers --------------------------------------------------------------------
+    def names(self, causality: str) -> list[str]:
+        """The names of the FMU's variables of one causality ("input", "output", ...), in
+        model-description order."""
+        return [v.name for v in self.md.modelVariables if v.causality == causality]
+
     def vrs(self, names: Iterable[str]) -> list[int]:
         """Value references of ``names``; a UserError names any the FMU lacks."""
         names = list(names)

@@ -93,10 +93,6 @@ def _speed_controller(scenario: Scenario, times: np.ndarray) -> SpeedController 
     return SpeedController(ref, scenario.vehicle_params().tau_ax, times, scenario.speed.gain)
 
 
-def _outputs(fmu: FmuInstance) -> list[str]:
-    return [v.name for v in fmu.md.modelVariables if v.causality == "output"]
-
-
 def prepare_steering(scenario: Scenario) -> Scenario:
     """Resolve a lat_acc_sine steering into a plain sine by calibrating the vehicle core."""
     st = scenario.steering
@@ -254,7 +250,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
     two_way = scenario.coupling == "two-way"
     speed_ctrl = _speed_controller(scenario, times)
 
-    out_names = {role: _outputs(f) for role, f in fmus.items()}
+    out_names = {role: f.names("output") for role, f in fmus.items()}
     drv = None
     if "driver" in fmus:
         from orchestrator.cosim.driver_link import DriverLink
@@ -270,7 +266,7 @@ def _cosimulate(scenario: Scenario, fmus: dict[str, FmuInstance], method: str,
         from orchestrator.cosim.controller import ControllerLoop
 
         ctl = ControllerLoop(fmus["controller"], scenario.controller_fmu, out_names["vehicle"],
-                             {v.name for v in veh.md.modelVariables if v.causality == "input"},
+                             set(veh.names("input")),
                              h)
         out_names.pop("controller")
     v_cmds = drv.vehicle_inputs if drv else ["steer"] + (["ax_cmd"] if speed_ctrl else [])

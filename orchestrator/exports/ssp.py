@@ -219,12 +219,12 @@ def validate_ssp(path: Path) -> None:
 def read_parameter_set(path: Path):
     """The components' parameter sets bound in the archive, as one FMPy ParameterSet with
     ``<component>.<name>`` names (simulate_ssp applies only the set it is given)."""
-    from fmpy.ssp.ssd import find_components, read_ssd, read_ssv
+    from fmpy.ssp.ssd import find_components, read_ssd
 
     merged = None
     for comp in find_components(read_ssd(str(path), validate=False).system):
-        for binding in comp.parameterBindings:
-            part = read_ssv(str(path), resource=binding.source)
+        # read_ssd has read each binding's .ssv already.
+        for part in (s for b in comp.parameterBindings for s in b.parameterValues):
             for p in part.parameters:
                 p.name = f"{comp.name}.{p.name}"
             if merged is None:

@@ -172,8 +172,9 @@ class _Calibrator:
         self.lag = lag.value
         if speed_t is not None:
             speed_t = speed_t - self.lag
-        ratio, offset, bias_z, fit_rms = self._steering()
-        bias = self._bias(bias_z)
+        known = self._known_bias()
+        ratio, offset, bias_z, fit_rms = self._steering(known)
+        bias = known or self._bias_auto(bias_z)
         tilt = self._tilt(bias)
         return Calibration(lag, corr, parts, speed_t, speed_v, smoothing_rms, offset, ratio,
                            fit_rms, tilt, bias, tuple(self.notes))
@@ -222,7 +223,8 @@ class _Calibrator:
             curves.append(("steering", est.cross_lag(
                 est.bandpass(self.ch["gyro_z"].at(g), h, band), est.bandpass(r, h, band), h,
                 MAX_LAG_S)))
-        parts = tuple((n, est.peak(c, h).lag, est.peak(c, h).corr) for n, c in curves)
+        peaks = [(n, est.peak(c, h)) for n, c in curves]
+        parts = tuple((n, p.lag, p.corr) for n, p in peaks)
         best = est.peak(np.mean([c for _, c in curves], axis=0), h)
         if best.corr < MIN_LAG_CORR:
             raise _err(spec, "can_lag_s", f"cannot be estimated: the CAN and IMU channels "
@@ -239,18 +241,21 @@ class _Calibrator:
         return Estimate(best.lag, se, "auto"), best.corr, parts
 
     # -- 3./4. steering fit -----------------------------------------------------------------
-    def _steering(self) -> tuple[Estimate, Estimate, Estimate | None, float]:
+    def _steering(self, known: tuple[Estimate, ...] | None
+                  ) -> tuple[Estimate, Estimate, Estimate | None, float]:
+        """(ratio, offset, the yaw gyro's bias when fitted, the fit's rms residual); with the
+        gyro bias ``known`` (given or from the rest) the fit holds it."""
         spec = self.spec
         ratio = Estimate(spec.steering_ratio) if spec.steering_ratio else None
         offset = Estimate(spec.steering_offset) if spec.steering_offset is not None else None
-        bias_known = spec.gyro_bias is not None or spec.bias_method == "rest"
+        bias_known = known is not None
         can_fit = self.imu and self.steer and self.speed
         # A motion replay needs the fit only for the yaw gyro's bias.
         needless = bias_known and (self.spec.mode == "motion" or (ratio and offset))
         if not can_fit or needless:
             return (ratio or Estimate(0.0, method="none"),
                     offset or Estimate(0.0, method="none"), None, math.nan)
-        fit = _SteeringFit(self, ratio, offset, None if bias_known else 0.0)
+        fit = _SteeringFit(self, ratio, offset, known[2].value if known else None)
         n, s0, b = fit.solve(np.ones(len(self.grid), bool))
         se = est.jackknife(fit.solve, self.block)
         ratio = ratio or self._bounded_ratio(Estimate(n, se[0], "auto"))
@@ -276,16 +281,21 @@ class _Calibrator:
         return offset
 
     # -- 3. bias ----------------------------------------------------------------------------
-    def _bias(self, bias_z: Estimate | None) -> tuple[Estimate, Estimate, Estimate]:
+    def _known_bias(self) -> tuple[Estimate, Estimate, Estimate] | None:
+        """The gyro bias given, from the rest window, or (no IMU) none; None: from the drive."""
         spec = self.spec
         if spec.gyro_bias is not None:
             return tuple(Estimate(b) for b in spec.gyro_bias)
         if not self.imu:
             return (Estimate(0.0, method="none"),) * 3
         if spec.bias_method == "rest":
-            rest = [self.ch[c].value[self.ch[c].time <= spec.rest_s] for c in rl.GYRO]
+            rest = [self.ch[c].until(spec.rest_s) for c in rl.GYRO]
             return tuple(Estimate(float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v))),
                                   "rest") for v in rest)
+        return None
+
+    def _bias_auto(self, bias_z: Estimate | None) -> tuple[Estimate, Estimate, Estimate]:
+        """From the drive: roll and pitch gyros their mean, yaw the steering fit's."""
         xy = [self.ch[c].at(self.grid) for c in rl.GYRO[:2]]
         out = [Estimate(float(v.mean()), est.block_mean_se(v, self.block), "auto") for v in xy]
         if bias_z is None:
@@ -301,7 +311,7 @@ class _Calibrator:
             roll, pitch = spec.tilt if spec.tilt is not None else (0.0, 0.0)
             return Estimate(roll), Estimate(pitch)
         if spec.tilt_method == "rest":
-            f = [self.ch[c].value[self.ch[c].time <= spec.rest_s].mean() for c in rl.ACCEL]
+            f = [self.ch[c].until(spec.rest_s).mean() for c in rl.ACCEL]
             roll, pitch = est.gravity_direction(np.array(f))
             return Estimate(math.degrees(roll), method="rest"), Estimate(math.degrees(pitch),
                                                                          method="rest")
@@ -348,21 +358,15 @@ class _SteeringFit:
     values fixed, the others fitted (estimates module docstring)."""
 
     def __init__(self, cal: _Calibrator, ratio: Estimate | None, offset: Estimate | None,
-                 bias: float | None) -> None:
+                 known_bias: float | None) -> None:
         g, h, spec = cal.grid, FIT_STEP, cal.spec
         u = cal.speed_fn(g + cal.lag)
         wheel = cal.ch["steering_wheel"].at(g + cal.lag)
         resp = est.yaw_response(cal.model, u, np.column_stack([wheel, np.ones(len(g))]), h)
         fc = spec.compare_cutoff_hz
         self.r_wheel, self.r_one = est.lowpass(resp[:, 0], h, fc), est.lowpass(resp[:, 1], h, fc)
-        known_b = 0.0
-        if spec.bias_method == "rest" and spec.gyro_bias is None:
-            c = cal.ch["gyro_z"]
-            known_b = float(c.value[c.time <= spec.rest_s].mean())
-        elif spec.gyro_bias is not None:
-            known_b = spec.gyro_bias[2]
-        self.y = est.lowpass(cal.ch["gyro_z"].at(g), h, fc) - known_b
-        self.fit_bias = bias is not None
+        self.y = est.lowpass(cal.ch["gyro_z"].at(g), h, fc) - (known_bias or 0.0)
+        self.fit_bias = known_bias is None
         self.ratio, self.offset = ratio, offset
         self.ok = u >= est.MIN_FIT_SPEED
 

@@ -48,8 +48,7 @@ REST_GYRO_STD = 0.05
 
 
 def _rest(spec: Any, log: rl.RecordedLog, ch: str) -> np.ndarray:
-    c = log.channels[ch]
-    return c.value[c.time <= spec.rest_s]
+    return log.channels[ch].until(spec.rest_s)
 
 
 def check_imu(spec: Any, log: rl.RecordedLog, source: str) -> None:

@@ -83,6 +83,10 @@ class Channel:
         """Linear interpolation at ``t`` (s), held beyond the first and last sample."""
         return np.interp(t, self.time, self.value)
 
+    def until(self, t: float) -> np.ndarray:
+        """The samples up to ``t`` (s): a rest window at the start of the log."""
+        return self.value[self.time <= t]
+
 
 @dataclass
 class RecordedLog:

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -345,9 +345,7 @@ def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str
     if data.get("coupling", "one-way") != "one-way" and spec.mode == "motion":
         raise UserError(f"{source or 'scenario'}: coupling = 'two-way' cannot act on a "
                         "recorded motion; use one-way with mode = 'motion'")
-    import dataclasses
-
-    spec = dataclasses.replace(spec, vehicle=tuple(sorted(
+    spec = replace(spec, vehicle=tuple(sorted(
         (k, v) for k, v in kwargs["vehicle"].items() if k != "initial_speed")))
     log = spec.log()
     _check_cutoff(spec, log)
