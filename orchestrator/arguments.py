@@ -157,6 +157,7 @@ def input_dir(what: str) -> ArgType:
 
 
 SCENARIO = input_file("scenario", (".toml",))
+RUNNABLE = input_file("scenario", (".toml", ".ssp"))
 
 
 def fmu(role: str) -> ArgType:

@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from orchestrator import arguments as A
+from orchestrator.cosim.system import GAUSS_SEIDEL, JACOBI
 from orchestrator.errors import SimulationError, UserError
 
 RESULT_FILES = ("summary.json", "ride.png", "ride_zoom.png")
@@ -77,12 +78,44 @@ def _role_fmus(args: argparse.Namespace, base_dir: Path | None = None) -> dict[s
             for role, name in given.items()}
 
 
+def _cmd_run_archive(args: argparse.Namespace) -> int:
+    """``mscosim run system.ssp``: the archive read back into a System and run."""
+    import dataclasses
+    import tempfile
+
+    from orchestrator.cosim.master import run_system
+    from orchestrator.exports.output_paths import check_output_dir, write_or_rescue
+    from orchestrator.exports.results import print_summary, write_result
+    from orchestrator.exports.ssp import read_system
+
+    if args.passenger or args.driver or args.controller or args.reference:
+        raise UserError("--passenger, --driver, --controller and --reference apply to a "
+                        "scenario (.toml); an archive runs its own components")
+    out = Path(args.out) if args.out else Path("out") / args.scenario.stem
+    check_output_dir(out, "--out", (f"timeseries.{args.format}", *RESULT_FILES))
+    with tempfile.TemporaryDirectory(prefix="mscosim_ssp_") as tmp:
+        system = read_system(args.scenario, Path(tmp), args.step)
+        changes = {k: v for k, v in (("stop_time", args.duration), ("method", args.method))
+                   if v is not None}
+        if args.step:
+            changes["output_interval"] = max(args.step, system.output_interval or args.step)
+        system = dataclasses.replace(system, **changes).validate()
+        result = run_system(system, progress=True)
+    print_summary(result)
+    paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
+                            out, "--out", result.name)
+    print(f"wrote {', '.join(str(p) for p in paths)}")
+    return 0 if result.complete else 3
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from orchestrator.cosim.master import run_scenario
     from orchestrator.exports.output_paths import check_output_dir, write_or_rescue
     from orchestrator.exports.results import print_summary, write_result
     from orchestrator.inputs.scenario import load
 
+    if args.scenario.suffix.lower() == ".ssp":
+        return _cmd_run_archive(args)
     scenario = load(args.scenario)
     changes = {k: v for k, v in (("duration", args.duration), ("step", args.step))
                if v is not None}
@@ -108,7 +141,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         result = run_reference(scenario)
     else:
-        result = run_scenario(scenario, A.fmu_dir_of(args), progress=True)
+        result = run_scenario(scenario, A.fmu_dir_of(args), progress=True,
+                              method=args.method or GAUSS_SEIDEL)
     print_summary(result)
     paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
                             out, "--out", scenario.name)
@@ -205,11 +239,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_msi)
 
     p = sub.add_parser("run", help="co-simulate a scenario (TOML) through the three FMUs")
-    p.add_argument("scenario", type=A.SCENARIO, help="scenario file, e.g. "
-                   "scenarios/case2-2.toml")
+    p.add_argument("scenario", type=A.RUNNABLE, help="scenario file, e.g. "
+                   "scenarios/case2-2.toml, or an SSP archive (system.ssp, docs/ssp.md)")
     A.add_out(p, "out/<scenario name>", "output folder")
     A.add_duration(p, "override the ride length")
     A.add_step(p)
+    p.add_argument("--method", choices=(GAUSS_SEIDEL, JACOBI), default=None,
+                   help="master method (default gauss-seidel for a scenario, the archive's "
+                        "own for an .ssp: jacobi for mscosim's exports and other tools')")
     p.add_argument("--passenger", type=A.fmu("passenger"),
                    help="passenger FMU to use instead of the scenario's (in fmus/ or a path)")
     p.add_argument("--driver", type=A.fmu("driver"),

@@ -99,6 +99,14 @@ class CommandTable:
         return cls(*cols)
 
 
+def _next_time(t: float, h: float) -> float:
+    """t + h, on the fixed-step grid k h where t is on it: a clock summed step by step drifts
+    off the table's grid points by rounding, and interpolating there would change the
+    commands' last bits against a master that samples the grid."""
+    k = round(t / h)
+    return (k + 1) * h if abs(k * h - t) <= 1e-9 * h else t + h
+
+
 class CommandsModel:
     """The command source. State: [t, U], the clock (s) from the start of the experiment and
     the vehicle speed fed back (m/s): the input of the step, the initial speed in the first."""
@@ -113,7 +121,7 @@ class CommandsModel:
     def step(self, x: Array, u0: Array, u1: Array, h: float) -> Array:
         # x[1]: the speed the controller feeds back, the input from the second step on.
         first = x[0] == 0.0 and self.p.initial_speed > 0
-        return np.array([x[0] + h, x[1] if first else u1[0]])
+        return np.array([_next_time(float(x[0]), h), x[1] if first else u1[0]])
 
     def outputs(self, x: Array, u: Array) -> Array:
         tab = self.table

@@ -97,6 +97,7 @@ def test_msi_out_is_a_file(tmp_path, fmu_dir):
     assert proc.returncode == 2 and "--out" in proc.stderr and "is a file" in proc.stderr
 
 
+@pytest.mark.slow  #
 def test_output_folder_replaced_during_the_ride_goes_to_the_fallback(tmp_path, fmu_dir):
     out, rescue = tmp_path / "out", tmp_path / "rescue"
     proc = subprocess.Popen(
@@ -159,7 +160,7 @@ def test_a_scenario_not_in_utf8_names_the_byte_and_the_fix(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("what, data, needle", [
-    ("Vehicle.fmu", b"PK\x03\x04rest", "is not a scenario (expected a .toml file)"),
+    ("Vehicle.fmu", b"PK\x03\x04rest", "is not a scenario (expected a .toml or .ssp file)"),
     ("picture.toml", b"\x89PNG\r\n\x1a\n\x00\x00", "is a PNG picture, not a text file"),
     ("zip.toml", b"PK\x03\x04\x14\x00", "is a zip archive (an .fmu or .ssp is one)"),
 ])

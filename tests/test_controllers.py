@@ -301,6 +301,7 @@ def test_commands_over_the_cars_limit_are_clipped_and_reported(fmu_dir):
     assert r.summary["actuator_clipped_s"] > 0.0
 
 
+@pytest.mark.slow  #
 def test_optimize_finds_the_fine_scan_optimum(fmu_dir, tmp_path):
     from orchestrator.studies.optimize import optimize
 

@@ -17,11 +17,13 @@ import numpy as np
 import pytest
 from series_compare import rms, rms_diff
 
-from orchestrator.cosim.master import JACOBI, _speed_controller, run_scenario
+from orchestrator.cosim.master import JACOBI, run_scenario
+from orchestrator.cosim.scenario_system import command_table
 from orchestrator.errors import UserError
 from orchestrator.exports import container, ssp
-from orchestrator.exports.system import COMMANDS_TABLE, ROUTE_TABLE, command_table
+from orchestrator.exports.shipping import STRING_RESOURCES
 from orchestrator.inputs.scenario import from_dict, load
+from orchestrator.inputs.speed_profile import SpeedController
 from scenario_commands_fmu.core import CommandsModel, CommandsParams, CommandTable
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,9 +51,10 @@ def curve_reference(curve, fmu_dir):
 
 def test_command_table_gives_the_masters_commands():
     s = load(ROOT / "scenarios" / "foreaft-0.2hz.toml").replace(duration=4.0)
-    table = CommandTable.from_text(command_table(s).decode())
+    table = CommandTable.from_text(command_table(s))
     times = np.arange(int(round(4.0 / s.step)) + 2) * s.step
-    ctrl = _speed_controller(s, times)
+    ctrl = SpeedController(s.speed.reference(s.base_dir), s.vehicle_params().tau_ax, times,
+                           s.speed.gain)
     model = CommandsModel(CommandsParams(speed_gain=s.speed.gain, lead=s.step), table)
     # After the step from t_k the source gives, with the speed U(t_k) it was fed, the
     # master's command for the step t_{k+1} -> t_{k+2} (lead = one step): to round-off.
@@ -84,7 +87,7 @@ def test_route_archive_has_the_driver_and_no_input(curve, fmu_dir, tmp_path):
     assert float(params["driver.initial_speed"].value) == pytest.approx(60 / 3.6)
     assert "driver.route" not in params  # a String: it ships in the driver FMU
     with zipfile.ZipFile(path) as zf, zipfile.ZipFile(zf.open("resources/Driver.fmu")) as drv:
-        assert drv.read(ROUTE_TABLE).decode() == curve.route.table
+        assert drv.read(STRING_RESOURCES["route"]).decode() == curve.route.table
 
 
 def test_route_ssp_runs_without_input_and_agrees(curve, curve_reference, fmu_dir, tmp_path):
@@ -126,7 +129,7 @@ def test_steering_ride_self_contained_is_the_orchestrators_jacobi(fmu_dir, tmp_p
     with zipfile.ZipFile(path) as zf:
         assert ssp.STEER_CSV not in zf.namelist()
         with zipfile.ZipFile(zf.open("resources/ScenarioCommands.fmu")) as cmd:
-            assert COMMANDS_TABLE in cmd.namelist()
+            assert STRING_RESOURCES["table"] in cmd.namelist()
     df = ssp.simulate(path, s, s.step)
     cf = container.simulate(container.build_container(s, tmp_path / "C.fmu", fmu_dir,
                                                       build=False), s)
@@ -186,8 +189,11 @@ def test_open_inputs_still_export_and_refuse_closed_loops(fmu_dir, tmp_path, cur
         with pytest.raises(UserError, match="without --open-inputs"):
             ssp.export_ssp(s, tmp_path / "x.ssp", fmu_dir, build=False, open_inputs=True)
     ctl = load(ROOT / "scenarios" / "case2-2.toml").replace(controller_fmu="PassiveController.fmu")
-    with pytest.raises(UserError, match="controller"):
-        ssp.export_ssp(ctl, tmp_path / "y.ssp", fmu_dir, build=False)
+    with pytest.raises(UserError, match=r"\[controller\] needs .* without --open-inputs"):
+        ssp.export_ssp(ctl, tmp_path / "y.ssp", fmu_dir, build=False, open_inputs=True)
+    two_way = load(ROOT / "scenarios" / "case2-2.toml").replace(coupling="two-way")
+    with pytest.raises(UserError, match="set coupling = \"one-way\""):
+        ssp.export_ssp(two_way, tmp_path / "z.ssp", fmu_dir, build=False)
 
 
 @pytest.mark.parametrize("mode", ["motion", "vehicle"])

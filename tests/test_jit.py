@@ -16,6 +16,8 @@ import pytest
 from orchestrator.build.fmu_build import _stage, _staged_names, spec_for
 
 ROOT = Path(__file__).resolve().parent.parent
+# Each test compiles the kernels in fresh processes (20-30 s apiece): after the quick suite.
+pytestmark = pytest.mark.slow
 
 
 #: The cache tests compile, even in a suite run with NUMBA_DISABLE_JIT=1.

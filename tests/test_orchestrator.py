@@ -184,7 +184,9 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path, fmu_dir):
     assert "INCOMPLETE" in stdout and "Traceback" not in stderr
 
 
-def test_an_fmu_failure_mid_ride_keeps_the_rows_before_it(fmu_dir, monkeypatch):
+def test_a_steering_that_turns_nan_is_refused_before_the_ride(fmu_dir, monkeypatch):
+    """The commands are a table the ride is compiled with: a NaN in it is named before any
+    step (a NaN output mid-ride stops the ride keeping its rows: tests/test_controllers.py)."""
     from orchestrator.inputs import scenario as scenario_module
 
     good = scenario_module.Steering.signal
@@ -194,11 +196,8 @@ def test_an_fmu_failure_mid_ride_keeps_the_rows_before_it(fmu_dir, monkeypatch):
         return lambda t: np.where(t < 5.0, f(t), np.nan)
 
     monkeypatch.setattr(scenario_module.Steering, "signal", broken)
-    result = run_scenario(load(CASE22).replace(duration=10.0), fmu_dir)
-    assert not result.complete
-    assert "steer=nan" in result.message and "t = 4.95 s" in result.message
-    assert result.df["time"].iloc[-1] == pytest.approx(4.9)
-    assert np.isfinite(result.df.drop(columns="steer").to_numpy()).all()
+    with pytest.raises(UserError, match=r"steering is not finite from t = 5 s .*\[steering\]"):
+        run_scenario(load(CASE22).replace(duration=10.0), fmu_dir)
 
 
 def test_plot_envelope_keeps_every_peak_at_plot_resolution():

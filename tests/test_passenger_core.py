@@ -448,6 +448,7 @@ def test_stored_parameters_reproduce_the_fit_targets(p):
     assert got["pelvis_sliding_3ms2_m"] <= 0.02
 
 
+@pytest.mark.slow  #
 def test_fit_rerun_reproduces_the_stored_parameters(p):
     """The fit from its documented start lands on the shipped parameters within 1 % and every
     target within its stated tolerance, on this CPU and (CI) on the emulated one: the fit is
@@ -475,7 +476,7 @@ def _rel_rms(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean(b**2)))
 
 
-@pytest.mark.parametrize("h", [0.001, 0.01, 0.05])
+@pytest.mark.parametrize("h", [pytest.param(0.001, marks=pytest.mark.slow), 0.01, 0.05])
 def test_step_matches_solve_ivp_for_the_same_piecewise_linear_input(p, h):
     """Exactness: with the input the FMU sees (linear across steps) step() is the ODE.
 

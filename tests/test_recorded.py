@@ -282,6 +282,7 @@ def _vehicle_replay(folder: Path, ratio: float) -> dict:
     return run_scenario(s).summary
 
 
+@pytest.mark.slow  #
 def test_vehicle_replay_recovers_the_models_own_yaw_rate(fmu_dir: Path, tmp_path: Path) -> None:
     """The model's own drive (known steering and speed) as a log: the replay gives its yaw
     rate and lateral specific force to rounding; a 10 % steering-ratio error shows."""

@@ -58,6 +58,7 @@ def test_two_way_cosimulation_converges_to_the_exact_loop(fmu_dir):
     assert errors[0] / errors[1] == pytest.approx(2.0, rel=0.2)
 
 
+@pytest.mark.slow  # one- and two-way rides against the reference (~20 s)
 def test_bond_figures_match_the_reference(tmp_path, fmu_dir):
     s = load(CASE22).replace(duration=30.0, step=0.01, output_interval=0.1)
     figures = bond(s, fmu_dir, tmp_path)
@@ -78,6 +79,7 @@ def test_run_reference_from_the_command_line(tmp_path, capsys):
     assert summary["solver"] == "DOP853" and summary["lat_acc_amplitude"] > 4.0
 
 
+@pytest.mark.slow  # the convergence study from the shell (~16 s)
 def test_convergence_and_bond_commands_write_their_files(tmp_path, capsys, fmu_dir):
     conv = tmp_path / "conv"
     assert main(["convergence", CASE22, "--duration", "10", "--steps", "0.1", "0.05",

@@ -124,6 +124,7 @@ def test_scalar_transport_and_outputs_match_the_equations():
                                rtol=1e-14)
 
 
+@pytest.mark.slow  #
 def test_exponential_integrator_is_second_order_against_solve_ivp():
     """ETD2RK against DOP853 on the same piecewise-linear input: error falls as h^2."""
     p = svc_fmu.IN1

@@ -88,6 +88,7 @@ timeout_s = 30.0
 """
 
 
+@pytest.mark.slow  # waits out a hanging ride's timeout (~35 s)
 def test_crashing_raising_hanging_and_failing_rides_are_recorded_the_rest_finish(
         tmp_path, engine, fmu_dir):
     path = write(tmp_path, FAILURES)
@@ -98,7 +99,7 @@ def test_crashing_raising_hanging_and_failing_rides_are_recorded_the_rest_finish
                       "fmu-error": "incomplete"}
     assert "RuntimeError: test hook: this ride raises" in message["raise"]
     assert "timeout of 30 s" in message["hang"]
-    assert "steer" in message["fmu-error"] and "t = 4.95 s" in message["fmu-error"]
+    assert "failed halfway" in message["fmu-error"] and "t = 5 s" in message["fmu-error"]
     assert "killed its worker" in message["abort"]
     # The cluster still works: the nanny restarts the killed and the timed-out workers, and
     # the workers there are answer. (Once, on a loaded machine, a restart did not bring the
@@ -180,4 +181,7 @@ def test_rows_are_parquet_with_the_dotted_keys(tmp_path, engine, fmu_dir):
     rows = read_rows(tmp_path / "out")
     assert {"ride", "vehicle.speed_kmh", "steering.amplitude_deg", "status", "message",
             "wall_time_s", "msi_final"} <= set(rows.columns)
-    assert set(RUN_COLUMNS) <= set(rows.columns) and (rows["wall_time_s"] > 0).all()
+    ran = {"wall_time_s", "worker", "finished_at", "time_in_commands_s", "time_in_vehicle_s",
+           "time_in_passenger_s", "time_in_svc_s"}  # this ride's components
+    assert ran <= set(RUN_COLUMNS) and ran <= set(rows.columns)
+    assert (rows["wall_time_s"] > 0).all()

@@ -20,8 +20,10 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 
 import svc_fmu
+from orchestrator.analysis.ride_summary import summarize
 from orchestrator.cosim import connections as conn
-from orchestrator.cosim.master import Result, output_columns, prepare_steering, summarize
+from orchestrator.cosim.master import Result
+from orchestrator.cosim.scenario_system import output_columns, prepare_steering
 from orchestrator.errors import UserError
 from orchestrator.inputs.scenario import Scenario, coerce
 from passenger_fmu import INPUT_NAMES as P_IN
@@ -115,10 +117,10 @@ def run_reference(scenario: Scenario | str | Path | dict, rtol: float = 1e-9,
         _, yv, yp, ys = system.evaluate(t, sol.y[:, k])
         rows.append(np.concatenate(([t, float(system.steer(np.array([t]))[0])], yv, yp, ys)))
     names = output_columns({"vehicle": list(V_OUT), "passenger": list(P_OUT),
-                            "svc": list(svc_fmu.OUTPUT_NAMES)})
+                            "svc": list(svc_fmu.OUTPUT_NAMES)}, ("steer",))
     columns = ["time", "steer", *(c for cols in names.values() for c in cols.values())]
     df = pd.DataFrame(np.array(rows), columns=columns)
-    summary = summarize(df, scenario)
+    summary = summarize(df, scenario.step, scenario.coupling)
     summary.update(wall_time_s=time.perf_counter() - wall0, complete=True,
                    solver="DOP853", rtol=rtol, atol=atol, rhs_evaluations=int(sol.nfev))
     return Result(scenario, df, summary)

@@ -84,6 +84,8 @@ FMUS: tuple[FmuSpec, ...] = (
     FmuSpec("TiltingSeatController", "controller_fmus.tilting_seat",
             "tilting_seat_controller_slave.py", 0.05, 20.0,
             extra_packages=("controller_fmus.common",)),
+    FmuSpec("ActuatorLimits", "controller_fmus.limits", "actuator_limits_slave.py", 0.05,
+            20.0, extra_packages=("controller_fmus.common",)),
     FmuSpec("RecordedVehicle", "recorded_vehicle_fmu", "recorded_vehicle_slave.py", 0.02, 20.0),
 )
 

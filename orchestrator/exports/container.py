@@ -2,15 +2,16 @@
 
 ``mscosim container -o MotionSickness.fmu [SCENARIO.toml]`` writes an FMI 2.0 co-simulation FMU
 whose binary is FMPy's generic container (a Rust library shipped with FMPy >= 0.3.28). It
-extracts the FMUs of the exported system (:mod:`orchestrator.exports.system`) under
-``resources/``: by default the command source (``ScenarioCommands.fmu``, or ``Driver.fmu`` for
-a scenario with a ``[route]``), Vehicle.fmu, the passenger FMU and SVC.fmu, wired by the
-one-way connections of :mod:`orchestrator.cosim.connections`. It exposes
+extracts the FMUs of the scenario's System (:mod:`orchestrator.exports.shipping`, the one the
+master runs) under ``resources/``: by default the command source (``ScenarioCommands.fmu``,
+or ``Driver.fmu`` for a scenario with a ``[route]``), a controller and the car's limits if the
+scenario has one, Vehicle.fmu, the passenger FMU and SVC.fmu, wired as the master wires
+them. It exposes
 
 * no input (self-contained), or with ``open_inputs`` (``--open-inputs``) ``steer`` (rad);
 * every output of the FMUs (``lat_acc``, ``roll``, ``head_roll``, ``msi``, ``conflict``...; a
   name two FMUs share, such as the source's ``steer``, is prefixed ``<role>.``);
-* every Real FMU parameter as a parameter ``<role>.<name>`` whose start value is the
+* every Real FMU parameter as a parameter ``<component>.<name>`` whose start value is the
   scenario's value (or the FMU's default); change one with ``simulate_fmu(start_values=...)``.
 
 The container's master (``doFixedStep`` in FMPy's ``native/container-fmu/.../lib.rs``) steps
@@ -38,38 +39,40 @@ import numpy as np
 import pandas as pd
 
 from orchestrator import arguments as A
-from orchestrator.exports.system import ExportSystem, build_system, parameter_rows
+from orchestrator.cosim.system import System
+from orchestrator.exports.shipping import export_system, parameter_rows, payload
 from orchestrator.inputs.scenario import Scenario
 
 MODEL_NAME = "MotionSickness"
 
 
-def configuration(system: ExportSystem, files: dict[str, Path]):
-    """The fmpy.container_fmu Configuration of an exported system whose FMUs (as shipped)
-    are the files ``files`` by role."""
+def configuration(system: System, files: dict[str, Path]):
+    """The fmpy.container_fmu Configuration of a System whose FMUs (as shipped) are the
+    files ``files`` by component."""
     from fmpy import read_model_description
     from fmpy.container_fmu.config import Component, Configuration
 
-    from orchestrator.cosim.master import output_columns
+    from orchestrator.cosim.scenario_system import output_columns
 
-    mds = {role: read_model_description(str(files[role])) for role in system.roles}
-    comps = {role: Component(name=role, filename=Path(files[role]), modelDescription=mds[role])
-             for role in system.roles}
-    var = {role: {v.name: v for v in md.modelVariables} for role, md in mds.items()}
+    names = system.names()
+    mds = {n: read_model_description(str(files[n])) for n in names}
+    comps = {n: Component(name=n, filename=Path(files[n]), modelDescription=mds[n])
+             for n in names}
+    var = {n: {v.name: v for v in md.modelVariables} for n, md in mds.items()}
     variables, mappings = _interface(system, comps, var)
     outputs = []
-    for role, names in output_columns(
-        {role: [v.name for v in md.modelVariables if v.causality == "output"]
-         for role, md in mds.items()}).items():
-        for inner_name, name in names.items():
-            inner = var[role][inner_name]
-            v = _variable(name, "output", inner.unit, f"{role}: {inner.description or inner_name}")
+    for comp, columns in output_columns(
+        {n: [v.name for v in md.modelVariables if v.causality == "output"]
+         for n, md in mds.items()}).items():
+        for inner_name, name in columns.items():
+            inner = var[comp][inner_name]
+            v = _variable(name, "output", inner.unit, f"{comp}: {inner.description or inner_name}")
             variables.append(v)
-            mappings[v] = [(comps[role], inner)]
+            mappings[v] = [(comps[comp], inner)]
             outputs.append(v)
-    md = _model_description(system, mds, variables, outputs)
+    md = _model_description(system, mds, files, variables, outputs)
     return Configuration(parallelDoStep=False, modelDescription=md,
-                         components=[comps[r] for r in system.roles],
+                         components=[comps[n] for n in names],
                          connections=_connections(system, comps, var),
                          variableMappings=mappings)
 
@@ -90,7 +93,7 @@ def _variable(name: str, causality: str, unit: str | None, description: str,
                          canHandleMultipleSetPerTimeInstant=False)
 
 
-def _interface(system: ExportSystem, comps: dict, var: dict) -> tuple[list, dict]:
+def _interface(system: System, comps: dict, var: dict) -> tuple[list, dict]:
     """time, the open inputs and the parameters, with their mappings to the components."""
     from fmpy.model_description import ModelVariable
 
@@ -99,29 +102,29 @@ def _interface(system: ExportSystem, comps: dict, var: dict) -> tuple[list, dict
                                canHandleMultipleSetPerTimeInstant=False)]
     mappings: dict = {}
     for name, unit in system.inputs:
-        targets = [(comps[lk.dst_role], var[lk.dst_role][lk.dst]) for lk in system.links
-                   if lk.src_role is None and lk.src == name]
+        targets = [(comps[lk.dst], var[lk.dst][lk.dst_var]) for lk in system.connections
+                   if lk.src is None and lk.src_var == name]
         v = _variable(name, "input", unit, targets[0][1].description, start="0.0")
         variables.append(v)
         mappings[v] = targets
-    for name, value, unit in parameter_rows(system):
-        role, pname = name.split(".", 1)
-        inner = var[role][pname]
-        v = _variable(name, "parameter", unit, inner.description, start=repr(float(value)))
+    for comp, pname, value, unit in parameter_rows(system):
+        inner = var[comp][pname]
+        v = _variable(f"{comp}.{pname}", "parameter", unit, inner.description,
+                      start=repr(float(value)))
         variables.append(v)
-        mappings[v] = [(comps[role], inner)]
+        mappings[v] = [(comps[comp], inner)]
     return variables, mappings
 
 
-def _connections(system: ExportSystem, comps: dict, var: dict) -> list:
+def _connections(system: System, comps: dict, var: dict) -> list:
     """One Connection per pair of components, every link between them."""
     from attrs import evolve
     from fmpy.container_fmu.config import Connection
 
     pairs: dict[tuple[str, str], list] = {}
-    for lk in system.links:
-        if lk.src_role and lk.dst_role:
-            pairs.setdefault((lk.src_role, lk.dst_role), []).append(lk)
+    for lk in system.connections:
+        if lk.src is not None:
+            pairs.setdefault((lk.src, lk.dst), []).append(lk)
 
     # fmpy.container_fmu writes a connection's type from its first connector as is, and the
     # container library knows only FMI 3 type names: "Real" (FMI 2) must be passed as
@@ -129,12 +132,13 @@ def _connections(system: ExportSystem, comps: dict, var: dict) -> list:
     def f64(v):
         return evolve(v, type="Float64")
 
-    return [Connection(comps[src], [f64(var[src][lk.src]) for lk in links], comps[dst],
-                       [f64(var[dst][lk.dst]) for lk in links])
+    return [Connection(comps[src], [f64(var[src][lk.src_var]) for lk in links], comps[dst],
+                       [f64(var[dst][lk.dst_var]) for lk in links])
             for (src, dst), links in pairs.items()]
 
 
-def _model_description(system: ExportSystem, mds: dict, variables: list, outputs: list):
+def _model_description(system: System, mds: dict, files: dict, variables: list,
+                       outputs: list):
     from fmpy.model_description import (
         BaseUnit,
         CoSimulation,
@@ -146,27 +150,26 @@ def _model_description(system: ExportSystem, mds: dict, variables: list, outputs
 
     from orchestrator.units import base_units
 
-    scenario = system.scenario
     unit_defs = []
     for u in sorted({v.unit for v in variables if v.unit}):
         factor, exps = base_units(u)
         unit_defs.append(Unit(name=u, baseUnit=BaseUnit(factor=factor, **exps)))
     digest = hashlib.sha256()
-    for role in system.roles:
-        digest.update(mds[role].guid.encode())
-        digest.update(hashlib.sha256(system.payload[role]).digest())
+    for name in system.names():
+        digest.update(mds[name].guid.encode())
+        digest.update(hashlib.sha256(Path(files[name]).read_bytes()).digest())
     for v in variables:
         digest.update(f"{v.name}={v.start}\n".encode())
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, digest.hexdigest())) + "}"
     md = ModelDescription(
         fmiVersion="2.0", modelName=MODEL_NAME, instantiationToken=guid,
-        description=f"{' -> '.join(system.roles)} ({scenario.name}), FMPy container FMU",
+        description=f"{' -> '.join(system.names())} ({system.name}), FMPy container FMU",
         generationTool="mscosim (fmpy.container_fmu)",
         unitDefinitions=unit_defs,
-        defaultExperiment=DefaultExperiment(startTime="0.0", stopTime=repr(scenario.duration),
-                                            stepSize=repr(scenario.step)),
+        defaultExperiment=DefaultExperiment(startTime="0.0", stopTime=repr(system.stop_time),
+                                            stepSize=repr(system.step)),
         coSimulation=CoSimulation(modelIdentifier="container_fmu",
-                                  fixedInternalStepSize=scenario.step),
+                                  fixedInternalStepSize=system.step),
         modelVariables=variables,
     )
     md.outputs = [Unknown(variable=v) for v in outputs]
@@ -179,15 +182,15 @@ def build_container(scenario: Scenario, out: Path, fmu_dir: Path | None = None,
     """Write the container FMU of ``scenario`` to ``out``."""
     from fmpy.container_fmu.cli import create_container_fmu
 
-    system = build_system(scenario, fmu_dir, build, open_inputs)
+    system = export_system(scenario, fmu_dir, build, open_inputs)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="mscosim_container_") as tmp:
         files = {}
-        for role in system.roles:  # the FMUs as shipped (a source carries its table)
-            files[role] = Path(tmp) / "fmus" / system.file_name(role)
-            files[role].parent.mkdir(exist_ok=True)
-            files[role].write_bytes(system.payload[role])
+        for comp in system.components:  # the FMUs as shipped (a source carries its table)
+            files[comp.name] = Path(tmp) / "fmus" / comp.fmu.name
+            files[comp.name].parent.mkdir(exist_ok=True)
+            files[comp.name].write_bytes(payload(comp))
         config = configuration(system, files)
         unzipdir = Path(tmp) / "container"
         unzipdir.mkdir()  # create_container_fmu wipes and recreates this folder
@@ -213,7 +216,7 @@ def steer_signal(scenario: Scenario, step: float | None = None, lead: float = 0.
                  ) -> np.ndarray:
     """The steering (rad) as FMPy's ``simulate_fmu(input=...)`` wants it: a structured array
     (time, steer) on the step grid, holding ``steer(t + lead)`` at ``t``."""
-    from orchestrator.cosim.master import prepare_steering
+    from orchestrator.cosim.scenario_system import prepare_steering
 
     scenario = prepare_steering(scenario)
     h = scenario.step if step is None else step

@@ -39,7 +39,7 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
     else:
         df.to_csv(series, index=False, float_format="%.9g")
     written.append(series)
-    summary = dict(result.summary, scenario=result.scenario.name)
+    summary = dict(result.summary, scenario=result.name)
     if result.message:
         summary["message"] = result.message
     path = out / "summary.json"
@@ -49,7 +49,7 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
         # scipy.signal: not imported before the ride (Ctrl-C must reach it).
         from orchestrator.analysis import iso2631
 
-        title = f"{result.scenario.name}" + ("" if result.complete else " (incomplete)")
+        title = f"{result.name}" + ("" if result.complete else " (incomplete)")
         panels = RIDE_PANELS
         if "speed" in df and df["speed"].max() - df["speed"].min() > 0.1:
             panels = (*RIDE_PANELS[:1], *LONGITUDINAL_PANELS, *RIDE_PANELS[1:])
@@ -65,7 +65,7 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
 
 def print_summary(result: Result) -> None:
     s = result.summary
-    print(f"{result.scenario.name}: ", end="")
+    print(f"{result.name}: ", end="")
     parts = [f"{k} = {s[k]:.2f} %" for k in ("msi_30min", "msi_60min", "msi_120min")
              if k in s]
     parts.append(f"MSI at {s['simulated_s']:.0f} s = {s['msi_final']:.3f} %")

@@ -10,7 +10,6 @@ its worker is restarted by its nanny (a hung FMU call cannot be stopped from ins
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import hashlib
 import math
@@ -28,8 +27,9 @@ import numpy as np
 import pandas as pd
 from distributed.diagnostics.plugin import WorkerPlugin
 
+from orchestrator.cosim.observers import Observer
 from orchestrator.errors import UserError
-from orchestrator.inputs.scenario import Scenario, Steering
+from orchestrator.inputs.scenario import Scenario
 from orchestrator.studies.sweep_spec import DEFAULT_RETRIES, DEFAULT_TIMEOUT_S, test_hooks_enabled
 
 #: Worker deaths a ride may cause before it fails with KilledWorker (the scheduler's
@@ -198,9 +198,9 @@ def _guarded(fn: Callable[[RideTask], RideOutcome], task: RideTask) -> tuple[boo
 def _execute(task: RideTask) -> RideOutcome:
     from orchestrator.cosim.master import run_scenario
 
-    scenario = task.scenario
+    scenario, observers = task.scenario, []
     if task.test:
-        scenario, early = _test_hook(task)
+        observers, early = _test_hook(task)
         if early is not None:
             return early
     paths = {}
@@ -209,7 +209,7 @@ def _execute(task: RideTask) -> RideOutcome:
         if not paths[role].is_file():
             raise UserError(f"{filename} ({guid}) is not in this worker's cache "
                             f"{cache_dir()}; was the FMU plugin registered?")
-    result = run_scenario(scenario, build=False, fmus=paths)
+    result = run_scenario(scenario, build=False, fmus=paths, observers=observers)
     series = None
     if task.series:
         cols = list(result.df.columns) if "*" in task.series else [
@@ -223,15 +223,15 @@ def _execute(task: RideTask) -> RideOutcome:
 # -- test-only hooks (MSCOSIM_TEST_HOOKS=1) -------------------------------------------------
 
 
-@dataclass(frozen=True)
-class _NanAfterHalf(Steering):
-    """Test-only steering that turns to NaN halfway, so an FMU reports an error."""
+class _FailHalfway(Observer):
+    """Test-only: a ride whose step fails halfway, as an FMU error would stop it."""
 
-    stop_s: float = 0.0
+    def __init__(self, at_s: float) -> None:
+        self.at_s = at_s
 
-    def signal(self, base: Path | None = None) -> Callable[[np.ndarray], np.ndarray]:
-        f = super().signal(base)
-        return lambda t: np.where(t < self.stop_s, f(t), np.nan)
+    def sampled(self, run) -> None:
+        if run.t >= self.at_s:
+            raise RuntimeError("test hook: an FMU failed halfway")
 
 
 def ishigami(x1: float, x2: float, x3: float, a: float = 7.0, b: float = 0.1) -> float:
@@ -239,7 +239,7 @@ def ishigami(x1: float, x2: float, x3: float, a: float = 7.0, b: float = 0.1) ->
     return math.sin(x1) + a * math.sin(x2) ** 2 + b * x3**4 * math.sin(x1)
 
 
-def _test_hook(task: RideTask) -> tuple[Scenario, RideOutcome | None]:
+def _test_hook(task: RideTask) -> tuple[list[Observer], RideOutcome | None]:
     """Honoured only with MSCOSIM_TEST_HOOKS=1: rides that crash, raise, hang or fail in
     an FMU, and an analytic "ride" (the Ishigami function) for checking the sensitivity."""
     if not test_hooks_enabled():
@@ -254,13 +254,11 @@ def _test_hook(task: RideTask) -> tuple[Scenario, RideOutcome | None]:
         while True:
             time.sleep(0.05)
     if action == "fmu-error":
-        st = _NanAfterHalf(**dataclasses.asdict(scenario.steering),
-                           stop_s=0.5 * scenario.duration)
-        scenario = dataclasses.replace(scenario, steering=st)
+        return [_FailHalfway(0.5 * scenario.duration)], None
     if t.get("function") == "ishigami":
         value = ishigami(t["x1"], t["x2"], t["x3"], t.get("a", 7.0), t.get("b", 0.1))
-        return scenario, RideOutcome(task.key, OK, summary={"ishigami": value})
-    return scenario, None
+        return [], RideOutcome(task.key, OK, summary={"ishigami": value})
+    return [], None
 
 
 # -- the client side ------------------------------------------------------------------------
@@ -387,7 +385,7 @@ def fmu_files(scenarios: Iterable[Scenario], fmu_dir: Path,
               ) -> tuple[list[dict[str, tuple[str, str]]], dict[str, Path]]:
     """Each scenario's role -> (GUID, file name), and GUID -> path of every FMU used."""
     from orchestrator.build.fmu_build import fmu_guid
-    from orchestrator.cosim.master import role_fmus
+    from orchestrator.cosim.scenario_system import role_fmus
 
     guid_of: dict[Path, str] = {}
     per_ride, files = [], {}

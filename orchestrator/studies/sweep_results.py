@@ -32,8 +32,9 @@ ROWS, SERIES = "rows", "series"
 FIXED = ("index", "ride")
 STATUS = ("status", "message", "wall_time_s", "worker", "finished_at")
 #: Columns that differ between two runs of the same rides (machine and timing).
-RUN_COLUMNS = ("wall_time_s", "worker", "finished_at", "time_in_vehicle_s",
-               "time_in_passenger_s", "time_in_svc_s")
+RUN_COLUMNS = ("wall_time_s", "worker", "finished_at",
+               *(f"time_in_{c}_s" for c in ("commands", "driver", "controller", "limits",
+                                            "vehicle", "passenger", "svc")))
 #: Summary keys not copied into the rows (the row's own wall time and status say it).
 _SKIP = {"wall_time_s", "complete"}
 
