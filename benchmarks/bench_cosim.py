@@ -3,7 +3,7 @@ floor of the design, and the end-to-end ``mscosim run``.
 
 Prints, in one run: the co-simulation's wall time with the share inside each FMU; the same
 master loop over do-nothing pythonfmu FMUs with the project's ports (the floor:
-benchmarks/floor_fmus.py, built into a temporary folder); their ratio (target <= 2.0 with
+benchmarks/floor_fmus.py, built into a temporary folder); their ratio (target <= 1.3 with
 numba); and the wall time of ``mscosim run`` in a new process (start-up, JIT cache load,
 result writing and plots). Median over ``--repeat`` runs. Whether the physics kernels are
 compiled is printed too: run it again with NUMBA_DISABLE_JIT=1 for the interpreted figures.
@@ -67,16 +67,17 @@ def main() -> None:
           f"load average {load1:.1f} on {os.cpu_count()} cores:")
     print(f"  co-simulation    {wall:8.2f} s   ({wall / steps * 1e6:6.1f} us/step, "
           f"{args.duration / wall:6.0f} x real time)")
-    for role in ("vehicle", "passenger", "svc"):
+    roles = [k[len("time_in_"):-2] for k in runs[0] if k.startswith("time_in_")]
+    for role in roles:
         t = statistics.median(r[f"time_in_{role}_s"] for r in runs)
         f = statistics.median(r[f"time_in_{role}_s"] for r in floors)
         print(f"    inside {role:<10s}{t:8.2f} s  ({100 * t / wall:4.1f} %; floor FMU {f:6.2f} s)")
-    rest = wall - sum(statistics.median(r[f"time_in_{k}_s"] for r in runs)
-                      for k in ("vehicle", "passenger", "svc"))
+    rest = wall - sum(statistics.median(r[f"time_in_{k}_s"] for r in runs) for k in roles)
     print(f"    master and I/O {rest:8.2f} s  ({100 * rest / wall:4.1f} %)")
     print(f"  floor            {floor:8.2f} s   ({floor / steps * 1e6:6.1f} us/step): the same "
-          "loop over do-nothing FMUs with these ports")
-    print(f"  ratio to floor   {wall / floor:8.2f}     (target <= 2.0 with numba)")
+          "loop over do-nothing FMUs with these ports (the command source the real one)")
+    print(f"  ratio to floor   {wall / floor:8.2f}     (target <= 1.3; "
+          "benchmarks/bench_engines.py gives it per method)")
     print(f"  mscosim run      {statistics.median(e2e):8.2f} s   (new process, with result "
           "writing and plots)")
     print(f"  MSI at the end   {runs[0]['msi_final']:8.3f} %")

@@ -114,6 +114,12 @@ class CommandsModel:
     def __init__(self, params: CommandsParams, table: CommandTable) -> None:
         self.p = params
         self.table = table
+        # The grid as lists: a master samples the table's own points, where a lookup gives
+        # what np.interp gives there (the point's value) at a fraction of the cost.
+        self._time = table.time.tolist()
+        self._dt = self._time[1] - self._time[0] if len(self._time) > 1 else 1.0
+        self._cols = [c.tolist() if c is not None else None
+                      for c in (table.steer, table.accel, table.speed)]
 
     def initial_state(self) -> Array:
         return np.array([0.0, self.p.initial_speed])
@@ -123,14 +129,41 @@ class CommandsModel:
         first = x[0] == 0.0 and self.p.initial_speed > 0
         return np.array([_next_time(float(x[0]), h), x[1] if first else u1[0]])
 
+    def _value(self, column: int, t: float) -> float:
+        values = self._cols[column]
+        i = round(t / self._dt)
+        if 0 <= i < len(self._time) and self._time[i] == t:
+            return values[i]
+        array = (self.table.steer, self.table.accel, self.table.speed)[column]
+        return float(np.interp(t, self.table.time, array))
+
+    def _commands(self, t: float, speed: float) -> tuple[float, float]:
+        """(steer, ax_cmd) at table time ``t`` with the fed-back ``speed``."""
+        steer = self._value(0, t)
+        if self._cols[1] is None:
+            return steer, 0.0
+        ax = self._value(1, t) + self.p.speed_gain * (self._value(2, t) - speed)
+        return steer, ax
+
     def outputs(self, x: Array, u: Array) -> Array:
-        tab = self.table
-        t = float(x[0]) + self.p.lead
-        steer = float(np.interp(t, tab.time, tab.steer))
-        if tab.speed is None or tab.accel is None:
-            return np.array([steer, 0.0])
         # At initialisation (no step yet, no initial_speed) the input is all there is.
         speed = float(x[1]) if x[0] > 0.0 or self.p.initial_speed > 0 else float(u[0])
-        ax = (float(np.interp(t, tab.time, tab.accel))
-              + self.p.speed_gain * (float(np.interp(t, tab.time, tab.speed)) - speed))
-        return np.array([steer, ax])
+        return np.array(self._commands(float(x[0]) + self.p.lead, speed))
+
+    def kernel(self, h: float):
+        """The fused step (mscosim_slave.core_slave.FusedModel): plain Python on floats, the
+        numbers of :meth:`step` and :meth:`outputs`."""
+        return self._advance, ()
+
+    def _advance(self, ops: tuple[()], io: tuple, h: float) -> float:
+        x, u0, u1, _, y = io
+        u = float(u1[0])
+        if u - u != 0.0:
+            return math.nan
+        t0 = float(x[0])
+        speed = float(x[1]) if t0 == 0.0 and self.p.initial_speed > 0 else u
+        t = _next_time(t0, h)
+        y[0], y[1] = self._commands(t + self.p.lead, speed)
+        x[0], x[1] = t, speed
+        u0[0] = u
+        return t + speed

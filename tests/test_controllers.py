@@ -144,7 +144,7 @@ def test_scenario_controller_table_is_parsed_and_checked():
     assert dict(s.controller) == {"compensation": 0.5}
     with pytest.raises(UserError, match="controller.fmu"):
         from_dict({"name": "x", "duration": 1.0, "controller": {"fmu": "nope"}})
-    with pytest.raises(UserError, match="controller.gain"):
+    with pytest.raises(UserError, match=r"unknown key \[controller\] .gain.; known keys"):
         from_dict({"name": "x", "duration": 1.0,
                    "controller": {"fmu": "A.fmu", "gain": 1.0}})
 

@@ -1,4 +1,4 @@
-"""The optional controller in the loop: scenario table, the car's limits and the effort.
+"""The optional controller in the loop: the car's limits and the effort.
 
 A controller FMU (role ``controller``, ports in :mod:`orchestrator.cosim.connections`) is a
 sampled controller: stepped before the vehicle (orchestrator.cosim.scenario_system), it sees
@@ -19,7 +19,6 @@ a digital controller sampling at the step would have.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -27,7 +26,6 @@ import pandas as pd
 
 from controller_fmus.limits.core import LimitsParams
 from orchestrator.cosim import connections as conn
-from orchestrator.errors import UserError
 
 VEHICLE_LIMITS: dict[str, float] = {
     "roll_moment_cmd": LimitsParams.roll_moment_max,
@@ -39,21 +37,6 @@ reasons in controller_fmus/limits/core.py."""
 #: The limiter's input for each controller command.
 DEMANDS: dict[str, str] = {"roll_moment_cmd": "roll_moment_demand",
                            "seat_tilt_cmd": "seat_tilt_demand"}
-
-
-def parse(source: str, table: Mapping[str, Any], numbers: Callable[..., dict[str, float]],
-          where: Callable[[str, str], str]) -> dict[str, Any]:
-    """Scenario fields of a ``[controller]`` table (``fmu`` and ``parameters = {...}``)."""
-    for key in table:
-        if key not in ("fmu", "parameters"):
-            raise UserError(f"{where(source, 'controller.' + key)} is not a controller key; "
-                            "use fmu and parameters")
-    fmu = table.get("fmu")
-    if not isinstance(fmu, str) or not fmu.endswith(".fmu"):
-        raise UserError(f"{where(source, 'controller.fmu')} must be the path of an .fmu file "
-                        f"(e.g. \"ActiveRollController.fmu\"), not {fmu!r}")
-    return {"controller_fmu": fmu,
-            "controller": numbers(source, "controller.parameters", table.get("parameters", {}))}
 
 
 def _stats(df: pd.DataFrame, column: str, rate_of: str | None = None) -> dict[str, float]:

@@ -152,46 +152,51 @@ def _initialize(run: Run) -> list[Callable | None]:
     return gathers
 
 
+def _checked(run: Run, i: int, y: list[float], t: float) -> list[float]:
+    """``y`` if every value is finite (a sum is: inf - inf and NaN propagate), else raise."""
+    s = sum(y)
+    if s - s != 0.0 and any(v - v != 0.0 for v in y):
+        raise _non_finite(run, i, y, t)
+    return y
+
+
+def _gauss_seidel(run: Run, ios: list[tuple], t: float, h: float) -> None:
+    """One step, each component in turn fed the latest outputs."""
+    y, u = run.y, run.u
+    for i, (gather, set_inputs, step, get_outputs) in enumerate(ios):
+        if gather is not None:
+            u[i] = gather(y)
+            set_inputs(u[i])
+        step(t, h)
+        y[i] = _checked(run, i, get_outputs(), t + h)
+
+
+def _jacobi(run: Run, ios: list[tuple], t: float, h: float) -> None:
+    """One step, every component fed the outputs of the step before."""
+    y, u = run.y, run.u
+    for i, (gather, set_inputs, _, _) in enumerate(ios):
+        if gather is not None:
+            u[i] = gather(y)
+            set_inputs(u[i])
+    for _, _, step, _ in ios:
+        step(t, h)
+    for i, (_, _, _, get_outputs) in enumerate(ios):
+        y[i] = _checked(run, i, get_outputs(), t + h)
+
+
 def _loop(run: Run, gathers: list[Callable | None], observers: Sequence[Observer],
           interrupted: list[int]) -> None:
-    h, every, n = run.system.step, run.every, run.n_steps
-    fmus = run.fmus
-    setters = [f.real_setter(f.vrs(names)) if names else None
-               for f, names in zip(fmus, run.inputs)]
-    getters = [f.real_getter(f.vrs(names)) for f, names in zip(fmus, run.outputs)]
-    steppers = run.steppers
-    order = range(len(fmus))
-    y, u = run.y, run.u
-    jacobi = run.system.method == JACOBI
-    for k in range(n):
+    h, every = run.system.step, run.every
+    ios = [(gather, f.real_setter(f.vrs(ins)) if ins else None, step,
+            f.real_getter(f.vrs(outs)))
+           for f, gather, ins, outs, step in zip(run.fmus, gathers, run.inputs, run.outputs,
+                                                 run.steppers)]
+    one_step = _jacobi if run.system.method == JACOBI else _gauss_seidel
+    for k in range(run.n_steps):
         if interrupted:
             raise KeyboardInterrupt
-        t = k * h
-        run.t = t
-        if jacobi:
-            for i in order:
-                if setters[i] is not None:
-                    u[i] = gathers[i](y)
-                    setters[i](u[i])
-        for i in order:
-            if not jacobi and setters[i] is not None:
-                u[i] = gathers[i](y)
-                setters[i](u[i])
-            steppers[i](t, h)
-            if jacobi:
-                continue
-            yi = getters[i]()
-            s = sum(yi)
-            if s - s != 0.0 and any(v - v != 0.0 for v in yi):
-                raise _non_finite(run, i, yi, t + h)
-            y[i] = yi
-        if jacobi:
-            for i in order:
-                yi = getters[i]()
-                s = sum(yi)
-                if s - s != 0.0 and any(v - v != 0.0 for v in yi):
-                    raise _non_finite(run, i, yi, t + h)
-                y[i] = yi
+        run.t = k * h
+        one_step(run, ios, k * h, h)
         if (k + 1) % every == 0:
             run.t = (k + 1) * h
             for ob in observers:

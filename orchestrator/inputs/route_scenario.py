@@ -280,18 +280,17 @@ def parse_route(value: Any, source: str, base: Path | None,
                      described, fmu, params)
 
 
-def apply_route(data: Mapping[str, Any], kwargs: dict[str, Any], source: str) -> None:
-    """Fill a scenario's route, its default duration and the car's start speed (the hook of
-    orchestrator.inputs.scenario.from_dict)."""
+def route_fields(data: Mapping[str, Any], vehicle: Mapping[str, float], source: str
+                 ) -> tuple[RouteSpec, dict[str, float]]:
+    """A scenario's route and its vehicle parameters with the route's start speed (unless
+    the scenario gives one)."""
     for other in ("steering", "speed"):
         if other in data:
             raise UserError(f"{source or 'scenario'}: [route] and [{other}] exclude each other "
                             "(the driver steers and sets the speed on a route); remove one")
     base = Path(source).parent if source else None
     try:
-        route = parse_route(data["route"], source, base, kwargs["vehicle"])
+        route = parse_route(data["route"], source, base, dict(vehicle))
     except TypeError as exc:  # a vehicle key the core does not know; check() names it
         raise UserError(f"{source or 'scenario'}: [vehicle] {exc}") from None
-    kwargs["route"] = route
-    kwargs.setdefault("duration", route.travel_time)
-    kwargs["vehicle"].setdefault("initial_speed", route.start_speed)
+    return route, {"initial_speed": route.start_speed, **vehicle}

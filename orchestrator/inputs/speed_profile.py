@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.errors import UserError
+from orchestrator.inputs.fields import number, unknown, where
 from orchestrator.inputs.text_files import read_csv
 
 SPEED_KINDS = ("table", "cycle", "sine")
@@ -222,42 +223,40 @@ def check_feasible(ref: SpeedReference, mu: float, gravity: float, duration: flo
 
 def parse(source: str, data: Mapping[str, Any]) -> SpeedProfile:
     """A SpeedProfile from a scenario's ``[speed]`` table (keys checked, errors named)."""
-    from orchestrator.inputs.scenario import _number, _unknown, _where
-
     known = {"kind", "file", "cycle", "phase", "amplitude", "frequency_hz", "speed_kmh",
              "start_s", "gain"}
     for key in data:
         if key not in known:
-            raise _unknown(source, "speed", key, known)
+            raise unknown(source, "speed", key, known)
     kind = data.get("kind")
     if kind not in SPEED_KINDS:
-        raise UserError(f"{_where(source, 'speed.kind')} = {kind!r} must be one of "
+        raise UserError(f"{where(source, 'speed.kind')} = {kind!r} must be one of "
                         f"{', '.join(SPEED_KINDS)}")
     values: dict[str, Any] = {"kind": kind}
     for key in ("file", "cycle", "phase"):
         if key in data:
             if not isinstance(data[key], str):
-                raise UserError(f"{_where(source, 'speed.' + key)} must be a string")
+                raise UserError(f"{where(source, 'speed.' + key)} must be a string")
             values[key] = data[key]
     for key in ("amplitude", "frequency_hz", "speed_kmh", "start_s", "gain"):
         if key in data:
-            values[key] = _number(source, f"speed.{key}", data[key], 0.0)
+            values[key] = number(source, f"speed.{key}", data[key], 0.0)
     p = SpeedProfile(**values)
     if kind == "table" and not p.file:
-        raise UserError(f"{_where(source, 'speed.file')} is required for kind = 'table' (a CSV "
+        raise UserError(f"{where(source, 'speed.file')} is required for kind = 'table' (a CSV "
                         "with 'time [s]' and 'speed [km/h]' columns)")
     if kind == "cycle":
         if p.cycle != "wltc3b":
-            raise UserError(f"{_where(source, 'speed.cycle')} = {p.cycle!r}: the shipped cycle "
+            raise UserError(f"{where(source, 'speed.cycle')} = {p.cycle!r}: the shipped cycle "
                             "is 'wltc3b' (WLTC class 3b); give other cycles as kind = 'table'")
         if p.phase not in WLTC_PHASES:
-            raise UserError(f"{_where(source, 'speed.phase')} = {p.phase!r} must be one of "
+            raise UserError(f"{where(source, 'speed.phase')} = {p.phase!r} must be one of "
                             f"{', '.join(WLTC_PHASES)}")
     if kind == "sine":
         if not p.frequency_hz > 0.0:
-            raise UserError(f"{_where(source, 'speed.frequency_hz')} must be > 0 for a sine")
+            raise UserError(f"{where(source, 'speed.frequency_hz')} must be > 0 for a sine")
         if p.speed_kmh / 3.6 - p.amplitude / (2 * math.pi * p.frequency_hz) <= 0.0:
-            raise UserError(f"{_where(source, '[speed]')}: the sine's speed swing "
+            raise UserError(f"{where(source, '[speed]')}: the sine's speed swing "
                             f"+-{p.amplitude / (2 * math.pi * p.frequency_hz) * 3.6:.1f} km/h "
                             f"about speed_kmh = {p.speed_kmh} would stop the car; raise "
                             "speed_kmh or lower the amplitude")

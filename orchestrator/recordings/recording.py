@@ -47,8 +47,9 @@ from typing import Any
 import numpy as np
 
 from orchestrator.errors import UserError
-from orchestrator.inputs.scenario import Steering
+from orchestrator.inputs.fields import unknown
 from orchestrator.inputs.speed_profile import DEFAULT_GAIN, SpeedReference
+from orchestrator.inputs.steering import Steering
 from orchestrator.recordings import recorded_log as rl
 from orchestrator.recordings.calibration import MAX_LAG_S
 
@@ -211,11 +212,10 @@ def _choice(source: str, key: str, value: Any, known: Mapping[str, Any]) -> str:
 
 def parse(source: str, data: Mapping[str, Any]) -> RecordingSpec:
     """A RecordingSpec from a scenario's ``[recording]`` table (keys and values checked)."""
-    from orchestrator.inputs.scenario import _unknown
 
     for key in data:
         if key not in _KEYS:
-            raise _unknown(source, "recording", key, _KEYS)
+            raise unknown(source, "recording", key, _KEYS)
     if not isinstance(data.get("file"), str) or not data["file"]:
         raise _err(source, "file", "is required: the CSV log, relative to the scenario")
     mode = data.get("mode")
@@ -227,7 +227,7 @@ def parse(source: str, data: Mapping[str, Any]) -> RecordingSpec:
         raise _err(source, "columns", "must be a table: channel = \"column name\"")
     for ch, name in columns.items():
         if ch not in rl.CHANNELS:
-            raise _unknown(source, "recording.columns", ch, set(rl.CHANNELS))
+            raise unknown(source, "recording.columns", ch, set(rl.CHANNELS))
         if not isinstance(name, str):
             raise _err(source, f"columns.{ch}", f"must be a column name, not {name!r}")
     lacking = [ch for ch in NEEDS[mode] if ch not in columns]
@@ -334,9 +334,23 @@ def _check_spec(source: str, spec: RecordingSpec, data: Mapping[str, Any]) -> No
         raise _err(source, "max_gap_s", "must be > 0")
 
 
-def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str) -> None:
-    """Fill the scenario fields a recording sets: the steering and speed (vehicle mode), the
-    duration (the log's length unless given), the recording itself."""
+@dataclass(frozen=True)
+class RecordingFields:
+    """What a ``[recording]`` sets in a scenario."""
+
+    spec: RecordingSpec
+    duration: float
+    """The log's length unless the scenario gives one (s)."""
+    vehicle: Mapping[str, float]
+    steering: Steering
+    speed: Any = None
+    """The recorded speed (vehicle mode) or None."""
+
+
+def recording_fields(data: Mapping[str, Any], vehicle: Mapping[str, float],
+                     duration: float | None, source: str) -> RecordingFields:
+    """The scenario fields a recording sets: the steering and speed (vehicle mode), the
+    duration, the recording itself; estimates are made (and refused) now."""
     spec = parse(source, data["recording"] if isinstance(data["recording"], dict) else {})
     for key in EXCLUDES[spec.mode]:
         if key in data:
@@ -346,30 +360,29 @@ def apply_recording(data: Mapping[str, Any], kwargs: dict[str, Any], source: str
         raise UserError(f"{source or 'scenario'}: coupling = 'two-way' cannot act on a "
                         "recorded motion; use one-way with mode = 'motion'")
     spec = replace(spec, vehicle=tuple(sorted(
-        (k, v) for k, v in kwargs["vehicle"].items() if k != "initial_speed")))
+        (k, v) for k, v in vehicle.items() if k != "initial_speed")))
     log = spec.log()
     _check_cutoff(spec, log)
-    kwargs["recording"] = spec
-    if "duration" not in kwargs:
-        kwargs["duration"] = log.end
+    from orchestrator.recordings.imu_replay import check_imu
+
     if spec.mode == "vehicle":
-        if "initial_speed" in kwargs["vehicle"]:
+        if "initial_speed" in vehicle:
             raise UserError(f"{source or 'scenario'}: [vehicle] the recording sets the initial "
                             "speed; remove speed_kmh/initial_speed from [vehicle]")
-        kwargs["steering"] = RecordedSteering(kind="recorded", recording=spec)
-        kwargs["speed"] = RecordedSpeed(spec, spec.speed_gain)
-        kwargs["vehicle"] = {**kwargs["vehicle"],
-                             "initial_speed": kwargs["speed"].reference().initial_speed()}
+        speed = RecordedSpeed(spec, spec.speed_gain)
+        fields = RecordingFields(spec, log.end if duration is None else duration,
+                                 {**vehicle, "initial_speed": speed.reference().initial_speed()},
+                                 RecordedSteering(kind="recorded", recording=spec), speed)
     else:
-        other = sorted(set(kwargs["vehicle"]) - {"seat_x", "seat_y", "seat_z"})
+        other = sorted(set(vehicle) - {"seat_x", "seat_y", "seat_z"})
         if other:
             raise UserError(f"{source or 'scenario'}: [vehicle] {', '.join(other)}: a motion "
                             "replay has no vehicle model; only seat_x, seat_y, seat_z apply")
-        kwargs["steering"] = Steering(kind="none")
-    from orchestrator.recordings.imu_replay import check_imu
-
+        fields = RecordingFields(spec, log.end if duration is None else duration, dict(vehicle),
+                                 Steering(kind="none"))
     check_imu(spec, log, source)
     spec.calibration()  # estimates refused now, before any FMU is built
+    return fields
 
 
 def _check_cutoff(spec: RecordingSpec, log: rl.RecordedLog) -> None:
