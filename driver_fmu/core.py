@@ -99,12 +99,12 @@ class DriverParams:
     """s. Time at rest at a stop (a stop that counts as one at a stop sign or a junction,
     short against a ride; set it per scenario)."""
     initial_speed: float = 0.0
-    """m/s. The car's speed at t = 0, taken in the first step instead of the ``speed`` input
-    when > 0: a master that starts its connections at 0 (FMPy's SSP master) or copies them
-    before the vehicle has computed its outputs (FMPy's container) shows the driver a car at
-    rest in its first step, and the speed controller would fill its delay line with full
-    throttle. 0 trusts the input (the orchestrator initialises the driver from the vehicle's
-    outputs)."""
+    """m/s. The car's speed at t = 0, taken at initialisation and in the first step instead
+    of the ``speed`` input when > 0: a master that starts its connections at 0 (FMPy's SSP
+    master), at their start values (libcosim, a Jacobi master) or copies them before the
+    vehicle has computed its outputs (FMPy's container) shows the driver another car than the
+    one that starts, and the speed controller would fill its delay line with that. 0 trusts
+    the input."""
 
     def validate(self) -> DriverParams:
         for f in fields(self):
@@ -202,6 +202,14 @@ def project(route: RouteTable, px: float, py: float, guess: float,
     return best[1], best[2]
 
 
+def _delay_steps(delay: float, h: float) -> int:
+    """Whole steps of ``h`` nearest to ``delay``, half a step rounding up whatever the last
+    bit of ``h``: a master that computes each step length from its time points (libcosim)
+    hands over 0.02 s as 0.020000000000000004 in some steps, and a delay line resized
+    between steps would be refilled, its commands lost (0.15 s is 7.5 steps of 0.02 s)."""
+    return math.floor(delay / h + 0.5 + 1e-9)
+
+
 class DriverModel:
     """The driver on a route. State: see ``_HEAD``; the delay lines are sized at the first
     step from the step length."""
@@ -295,12 +303,11 @@ class DriverModel:
     def step(self, x: Array, u0: Array, u1: Array, h: float) -> Array:
         """One step: u1 is the car's pose the driver sees now (the master feeds it the
         previous step's vehicle outputs); the commands leave the delay line ``delay`` later."""
-        if len(x) == _HEAD and self.p.initial_speed > 0:  # the first step (see initial_speed)
-            u1 = np.array([*u1[:3], self.p.initial_speed, *u1[4:]])
+        u1 = self._before_first_step(x, u1)
         station = project(self.route, u1[0], u1[1], float(x[0]))[0]
         ax, integral, rest, served = self._longitudinal(x, u1, station, h)
         steer = self.steer_command(u1, station)
-        n = int(round(self.p.reaction_delay / h)) + 1
+        n = _delay_steps(self.p.reaction_delay, h) + 1
         if len(x) != _HEAD + 2 * n:  # first step (or a new step length): fill the lines
             steer_line, ax_line = np.full(n, steer), np.full(n, ax)
         else:
@@ -308,7 +315,16 @@ class DriverModel:
             ax_line = np.append(x[_HEAD + n + 1:], ax)
         return np.concatenate([[station, integral, rest, served], steer_line, ax_line])
 
+    def _before_first_step(self, x: Array, u: Array) -> Array:
+        """The input as the driver takes it before its first step has run (at initialisation
+        and in that step): the car's ``initial_speed`` when given, not the ``speed`` input,
+        which a master may not have set yet (see initial_speed)."""
+        if len(x) == _HEAD and self.p.initial_speed > 0:
+            return np.array([*u[:3], self.p.initial_speed, *u[4:]])
+        return u
+
     def outputs(self, x: Array, u: Array) -> Array:
+        u = self._before_first_step(x, u)
         station = float(x[0])
         _, offset = project(self.route, u[0], u[1], station)
         if len(x) > _HEAD:

@@ -267,3 +267,14 @@ def test_recorded_gpx_speeds_become_the_policy():
     # make_roads.py drove the track at a cautious comfort speed of at most 50 km/h.
     assert t.speed.max() < 50 / 3.6 * 1.05
     assert s.duration == pytest.approx(142.7, rel=0.02)  # 1 Hz points: ~143 s recorded
+
+
+def test_the_delay_line_keeps_its_length_whatever_the_last_bit_of_the_step():
+    """0.15 s is 7.5 steps of 0.02 s: a master that hands the step over as 0.02 +- 1 ulp
+    (libcosim computes it from its time points) must not resize the line between steps."""
+    from driver_fmu.core import _delay_steps
+
+    steps = {_delay_steps(0.15, h) for h in (0.02, 0.019999999999999997, 0.020000000000000004)}
+    assert steps == {8}
+    assert _delay_steps(0.1, 0.02) == 5 and _delay_steps(0.0, 0.02) == 0
+    assert _delay_steps(0.15, 0.05) == 3

@@ -141,23 +141,35 @@ def test_steering_ride_self_contained_is_the_orchestrators_jacobi(fmu_dir, tmp_p
         assert out["msi"].iloc[-1] == pytest.approx(ja["msi"].iloc[-1], rel=0.01)
 
 
-def test_libcosim_and_fmpy_run_the_archive_as_written(fmu_dir, tmp_path):
+RIDES_FOR_OTHER_MASTERS = (("case2-2", 60.0, 1e-3), ("brake-into-curve", 20.0, 1e-9),
+                           ("controllers/case2-2-active-roll", 20.0, 2e-3),
+                           ("recorded-motion", 20.0, 1e-4), ("country-sporty", 20.0, 1e-2))
+
+
+@pytest.mark.parametrize("name, duration, fmpy_rtol", [
+    RIDES_FOR_OTHER_MASTERS[0],
+    *(pytest.param(*ride, marks=pytest.mark.slow) for ride in RIDES_FOR_OTHER_MASTERS[1:])])
+def test_libcosim_and_fmpy_run_the_archive_as_written(name, duration, fmpy_rtol, fmu_dir,
+                                                       tmp_path):
     """DNV's libcosim (a C++ SSP master) loads the archive with the step of its annotation or
     a given one, applies the components' parameter sets and gives the orchestrator's Jacobi
-    MSI to 1e-9 (measured 1.6e-14: same FMUs, same order of operations, rounding only).
-    FMPy's master, which starts every connection at 0, differs by the vehicle's first step
-    with steer = 0 only, the SVC no longer reading that start as a 1 g drop (2.8e-4 of MSI
-    after 60 s)."""
+    MSI to 1e-9 (measured about 1e-14: same FMUs, same order of operations, rounding only)
+    for steering, speed-profile, controller, motion-replay and route archives (the route
+    driver's delay line keeps its length when libcosim hands over a step of 0.02 s as
+    0.020000000000000004). FMPy's master, which applies every connection only after a step,
+    differs by the vehicle's first step with steer = 0 and ax_cmd = 0 (5.6e-4 of CASE2-2's
+    MSI after 60 s, 1e-3 on the country road; the speed profile, which starts straight,
+    agrees to rounding)."""
     pytest.importorskip("libcosimpy", reason="libcosim's Python binding is not installed")
     import libcosim_run as libcosim
-    s = load(ROOT / "scenarios" / "case2-2.toml").replace(duration=60.0)
+    s = load(ROOT / "scenarios" / f"{name}.toml").replace(duration=duration)
     ja = run_scenario(s, fmu_dir, method=JACOBI, build=False).df
-    path = ssp.export_ssp(s, tmp_path / "case.ssp", fmu_dir, build=False)
-    for step in (None, s.step):
+    path = ssp.export_ssp(s, tmp_path / f"{s.name}.ssp", fmu_dir, build=False)
+    for step in (None, s.step) if name == "case2-2" else (None,):
         got = libcosim.final_values(path, s.duration, {"svc": ["msi"]}, step)
         assert got["svc.msi"] == pytest.approx(ja["msi"].iloc[-1], rel=1e-9, abs=0)
     fmpy_msi = ssp.simulate(path, s, s.step)["msi"].iloc[-1]
-    assert fmpy_msi == pytest.approx(ja["msi"].iloc[-1], rel=5e-4)
+    assert fmpy_msi == pytest.approx(ja["msi"].iloc[-1], rel=fmpy_rtol)
 
 
 def test_speed_profile_is_followed_inside_the_container(fmu_dir, tmp_path):

@@ -129,15 +129,17 @@ def _open(system: System) -> Run:
 
 
 def _initialize(run: Run) -> list[Callable | None]:
-    """Initialise in the system's order, each component fed the outputs of those before it;
-    returns each component's input gatherer (None without inputs)."""
+    """Initialise in the system's order; returns each component's input gatherer (None
+    without inputs). Gauss-Seidel feeds each component the outputs of those initialised
+    before it; Jacobi feeds none, every input starting from its start value, as FMPy's and
+    libcosim's SSP masters start them (both then hand over the initial outputs)."""
     system = run.system
     done: set[str] = set()
     for name in system.init_order():
         i = run.index(name)
         fmu = run.fmus[i]
         ready = [lk for lk in system.into(name) if lk.src in done]
-        if ready:
+        if ready and system.method != JACOBI:
             gather = _gatherer(run, ready, name)
             fmu.set_real(fmu.vrs(lk.dst_var for lk in ready), gather(run.y))
         fmu.initialize(0.0, system.stop_time)

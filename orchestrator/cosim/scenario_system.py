@@ -18,11 +18,10 @@ This is the one place where the roles are wired (connection tables in
   with two-way coupling the passenger's seat reactions feed the vehicle (one step late, as
   the passenger comes after it) relative to their initial values.
 
-The vehicle is initialised before the driver and the controller, so they start from its
-first outputs. The command source of a scenario without a route is initialised before the
-vehicle for Gauss-Seidel, so the vehicle starts with its first command, and after it for
-Jacobi, where the vehicle starts from the input's start value (0) and ramps to the first
-command over the first step, as FMPy's and libcosim's masters have it.
+With Gauss-Seidel the vehicle is initialised before the driver and the controller, so they
+start from its first outputs, and after the command source of a scenario without a route,
+so it starts with its first command. With Jacobi every component starts from its inputs'
+start values, as in FMPy's and libcosim's masters (orchestrator.cosim.master).
 """
 
 from __future__ import annotations
@@ -261,11 +260,8 @@ def system_of(scenario: Scenario, fmu_dir: Path, *, method: str = GAUSS_SEIDEL,
              Component("svc", paths["svc"], "svc", scenario.svc_parameters())]
     links += _chain(scenario, _variables(paths["vehicle"], "output"))
     components = first + chain
-    # Driver and controller start from the vehicle's first outputs; so does a Jacobi
-    # system's command source, as in the other masters, whose vehicle starts from the
-    # connectors' start values (module docstring).
-    after = ("driver", "controller", "limits") + (("commands",) if method == JACOBI else ())
-    late = [c.name for c in first if c.name in after]
+    # Driver and controller start from the vehicle's first outputs (module docstring).
+    late = [c.name for c in first if c.name in ("driver", "controller", "limits")]
     init = [c.name for c in components if c.name not in late]
     init[init.index("vehicle") + 1:init.index("vehicle") + 1] = late
     return System(
