@@ -79,6 +79,7 @@ def test_two_runs_are_bit_identical(fmu_dir):
     assert a.equals(b)
 
 
+@pytest.mark.slow  # seven rides on the Dask engine (~13 s)
 def test_table1_trends_on_shortened_rides(tmp_path, fmu_dir):
     table = reproduce.table1(tmp_path, fmu_dir, duration=300.0).set_index("case")
     msi = table["msi_final"]

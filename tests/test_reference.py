@@ -21,6 +21,7 @@ def study(fmu_dir):
     return convergence(load(CASE22).replace(duration=60.0), fmu_dir, (0.1, 0.05, 0.02, 0.01))
 
 
+@pytest.mark.slow  # the step-convergence study's rides against the reference (~20 s, shared)
 def test_small_step_agrees_with_the_reference(study):
     row = study.set_index("step_s").loc[0.01]
     assert row["msi_final_err"] < 5e-3
@@ -28,6 +29,7 @@ def test_small_step_agrees_with_the_reference(study):
     assert row["lat_acc_rms_err"] < 1e-2
 
 
+@pytest.mark.slow  # the step-convergence study's rides against the reference (~20 s, shared)
 def test_error_falls_at_second_order_with_the_step(study):
     for column in ("lat_acc_rms_err", "head_roll_rms_err", "msi_final_err"):
         errors = study[column].to_numpy()
@@ -35,6 +37,7 @@ def test_error_falls_at_second_order_with_the_step(study):
         assert 1.8 < study.attrs["orders"][column] < 2.3, (column, study.attrs["orders"])
 
 
+@pytest.mark.slow  # the step-convergence study's rides against the reference (~20 s, shared)
 def test_default_step_error_is_below_a_quarter_percent(study):
     row = study.set_index("step_s").loc[load(CASE22).step]
     assert max(row["lat_acc_rms_err"], row["head_roll_rms_err"], row["msi_final_err"]) < 2.5e-3
