@@ -11,9 +11,6 @@ from __future__ import annotations
 
 from controller_fmus.common.ports import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
 
-#: The three roles, upstream first (the Gauss-Seidel order).
-ROLES: tuple[str, ...] = ("vehicle", "passenger", "svc")
-
 #: (source output, destination input) of each link.
 VEHICLE_TO_PASSENGER: tuple[tuple[str, str], ...] = tuple(
     (name, name) for name in ("seat_vy", "seat_vz", "seat_ay", "seat_az", "roll", "roll_rate",

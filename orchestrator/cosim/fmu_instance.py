@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import functools
 import itertools
 import shutil
 import signal
@@ -33,12 +34,25 @@ from orchestrator.errors import UserError
 
 
 def load_model_description(path: Path) -> ModelDescription:
-    """The model description of an FMI 2.0 co-simulation FMU, or a UserError saying why not."""
+    """The model description of an FMI 2.0 co-simulation FMU, or a UserError saying why not.
+
+    Read once per version of the file (a ride's System, its port checks and its instances
+    all ask for it; Vehicle.fmu's takes about 13 ms to parse) and shared: treat it as
+    read-only."""
     path = Path(path)
     if not path.is_file():
         raise UserError(f"FMU file {path} does not exist; run `mscosim build` or fix the path.")
+    stat = path.stat()
+    return _checked_description(path, path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=64)
+def _checked_description(path: Path, resolved: Path, mtime_ns: int, size: int
+                         ) -> ModelDescription:
+    """The checked description of the FMU ``resolved`` (named ``path`` in messages) as it
+    was at (``mtime_ns``, ``size``); errors are not cached."""
     try:
-        md = read_model_description(str(path), validate=False)
+        md = read_model_description(str(resolved), validate=False)
     except Exception as exc:  # noqa: BLE001 - fmpy raises many kinds for a broken archive
         raise UserError(f"{path} is not a readable FMU ({exc}).") from None
     if md.fmiVersion != "2.0":

@@ -62,8 +62,6 @@ class Steering:
         return lambda t: np.interp(t, times, values)
 
 
-
-
 def read_steering_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(time s, steer rad) from a CSV with columns time and steer (deg, or [rad])."""
     import pandas as pd
