@@ -54,7 +54,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import tempfile
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -305,6 +304,21 @@ def _interval(run, h: float) -> float:
     return round(every) * h if round(every) >= 1 and abs(every - round(every)) < 1e-9 else h
 
 
+def _links(system) -> tuple[Connection, ...]:
+    """The connections of an SSD's System element (those to a component)."""
+    ssd = f"{{{SSD_NS}}}"
+    return tuple(Connection(c.get("startElement"), c.get("startConnector"),
+                            c.get("endElement"), c.get("endConnector"))
+                 for c in system.iterfind(f"{ssd}Connections/{ssd}Connection")
+                 if c.get("endElement"))
+
+
+def _records(root) -> tuple[tuple[str, str, str], ...]:
+    """(column, component, variable) recorded, from mscosim's annotation (empty without)."""
+    return tuple((r.get("column"), r.get("component"), r.get("variable"))
+                 for r in root.iterfind(f".//{{{MSCOSIM_NS}}}Record"))
+
+
 def read_system(path: Path, into: Path, step: float | None = None) -> System:
     """The System of an SSP 1.0 archive of FMI 2.0 co-simulation FMUs, its FMUs extracted
     under ``into`` (which must outlive the run). mscosim's own archives say how they are run
@@ -327,10 +341,7 @@ def read_system(path: Path, into: Path, step: float | None = None) -> System:
             raise UserError(f"{path}: component {el.get('name')} refers to "
                             f"{el.get('source')}, which the archive does not hold")
         comps.append(Component(el.get("name"), fmu, "", params.get(el.get("name"), {})))
-    links = tuple(Connection(c.get("startElement"), c.get("startConnector"),
-                             c.get("endElement"), c.get("endConnector"))
-                  for c in system.iterfind(f"{ssd}Connections/{ssd}Connection")
-                  if c.get("endElement"))
+    links = _links(system)
     inputs = tuple((c.get("name"), "") for c in system.iterfind(f"{ssd}Connectors/"
                                                                  f"{ssd}Connector")
                    if c.get("kind") == "input")
@@ -341,13 +352,11 @@ def read_system(path: Path, into: Path, step: float | None = None) -> System:
     ms = f"{{{MSCOSIM_NS}}}"
     run = root.find(f".//{ms}Run")
     h = _step_of(root, path, step)
-    records = tuple((r.get("column"), r.get("component"), r.get("variable"))
-                    for r in root.iterfind(f".//{ms}Record"))
     return System(
         name=root.get("name") or path.stem, components=tuple(comps), connections=links,
         step=h, stop_time=stop, method=run.get("method") if run is not None else JACOBI,
         initialization=tuple(run.get("initialization").split()) if run is not None else (),
-        outputs=records, output_interval=_interval(run, h),
+        outputs=_records(root), output_interval=_interval(run, h),
         inputs=inputs, description=system.get("description", "")).validate()
 
 
@@ -381,17 +390,18 @@ def simulate(path: Path, scenario: Scenario, step: float, stop_time: float | Non
                           step_size=step, parameter_set=read_parameter_set(path), input=feed)
     df = pd.DataFrame({name: result[name] for name in result.dtype.names})
     df["time"] = (np.arange(len(df)) + 1) * step
-    # The recorded columns under the names the orchestrator's results give them.
-    with tempfile.TemporaryDirectory(prefix="mscosim_ssp_") as tmp:
-        system = read_system(path, Path(tmp), step)
-    return alias_columns(df, system)
+    # The recorded columns under the names the orchestrator's results give them (the SSD
+    # says which: no need to extract the FMUs again).
+    root = _ssd_root(path)
+    return alias_columns(df, _records(root), _links(root.find(f"{{{SSD_NS}}}System")))
 
 
-def alias_columns(df: pd.DataFrame, system: System) -> pd.DataFrame:
-    """Add the System's recorded columns to a frame of ``component.output`` columns (a
-    recorded input is its source's output)."""
-    source = {(lk.dst, lk.dst_var): (lk.src, lk.src_var) for lk in system.connections}
-    for column, comp, var in system.outputs:
+def alias_columns(df: pd.DataFrame, records: tuple[tuple[str, str, str], ...],
+                  links: tuple[Connection, ...]) -> pd.DataFrame:
+    """Add the recorded columns (column, component, variable) to a frame of
+    ``component.output`` columns (a recorded input is its source's output)."""
+    source = {(lk.dst, lk.dst_var): (lk.src, lk.src_var) for lk in links}
+    for column, comp, var in records:
         comp, var = source.get((comp, var), (comp, var))
         if f"{comp}.{var}" in df and column not in df:
             df[column] = df[f"{comp}.{var}"]
