@@ -117,11 +117,12 @@ def command_table(scenario: Scenario) -> str:
     return CommandTable(times, steer, np.array(ctrl.v), np.array(ctrl.ff)).to_text()
 
 
-def _variables(path: Path, causality: str) -> set[str]:
+def _variables(path: Path, causality: str) -> list[str]:
+    """An FMU's variables of one causality, in model-description order."""
     from orchestrator.cosim.fmu_instance import load_model_description
 
-    return {v.name for v in load_model_description(path).modelVariables
-            if v.causality == causality}
+    return [v.name for v in load_model_description(path).modelVariables
+            if v.causality == causality]
 
 
 def _commands(scenario: Scenario, path: Path, method: str) -> tuple[Component, list]:
@@ -211,7 +212,7 @@ def _recorded(components: list[Component], links: list[Connection],
     commands = [lk.dst_var for lk in links
                 if lk.dst == "vehicle" and lk.src in ("commands", "driver")]
     shown = [n for n in ("vehicle", "passenger", "svc", "driver") if n in by_name]
-    columns = output_columns({n: fmu_outputs(by_name[n].fmu) for n in shown}, commands)
+    columns = output_columns({n: _variables(by_name[n].fmu, "output") for n in shown}, commands)
     out = [(c, "vehicle", c) for c in commands]
     out += [(col, name, var) for name in shown for var, col in columns[name].items()]
     if "controller" in by_name:  # the commands as the vehicle took them
@@ -222,14 +223,6 @@ def _recorded(components: list[Component], links: list[Connection],
     return tuple(out)
 
 
-def fmu_outputs(path: Path) -> list[str]:
-    """An FMU's outputs in model-description order."""
-    from orchestrator.cosim.fmu_instance import load_model_description
-
-    return [v.name for v in load_model_description(path).modelVariables
-            if v.causality == "output"]
-
-
 def system_of(scenario: Scenario, fmu_dir: Path, *, method: str = GAUSS_SEIDEL,
               fmus: Mapping[str, Path] | None = None, record_inputs: bool = False,
               open_inputs: bool = False) -> System:
@@ -238,7 +231,7 @@ def system_of(scenario: Scenario, fmu_dir: Path, *, method: str = GAUSS_SEIDEL,
     system (for a host to drive; exports only)."""
     scenario = prepare_steering(scenario)
     paths = {**role_fmus(scenario, fmu_dir), **(fmus or {})}
-    vehicle_inputs = _variables(paths["vehicle"], "input")
+    vehicle_inputs = set(_variables(paths["vehicle"], "input"))
     vehicle = _vehicle(scenario, paths["vehicle"])
     first, links = [], []
     source = source_role(scenario, open_inputs)
@@ -258,7 +251,7 @@ def system_of(scenario: Scenario, fmu_dir: Path, *, method: str = GAUSS_SEIDEL,
     chain = [vehicle,
              Component("passenger", paths["passenger"], "passenger", dict(scenario.passenger)),
              Component("svc", paths["svc"], "svc", scenario.svc_parameters())]
-    links += _chain(scenario, _variables(paths["vehicle"], "output"))
+    links += _chain(scenario, set(_variables(paths["vehicle"], "output")))
     components = first + chain
     # Driver and controller start from the vehicle's first outputs (module docstring).
     late = [c.name for c in first if c.name in ("driver", "controller", "limits")]
