@@ -226,6 +226,11 @@ def add_out(p: argparse.ArgumentParser, default: str, what: str) -> None:
                    help=f"{what} (default {default})")
 
 
+def add_report(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--report", action="store_true", help="also write report.html, an "
+                   "interactive page of the results that opens from disk (docs/reports.md)")
+
+
 def add_duration(p: argparse.ArgumentParser, what: str, default: float | None = None) -> None:
     p.add_argument("--duration", type=seconds("--duration", "600"), default=default,
                    help=what + (f" (s, default {default:g})" if default else " (s)"))

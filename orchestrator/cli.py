@@ -94,7 +94,8 @@ def _cmd_run_archive(args: argparse.Namespace) -> int:
         raise UserError("--passenger, --sickness, --driver, --controller and --reference apply "
                         "to a scenario (.toml); an archive runs its own components")
     out = Path(args.out) if args.out else Path("out") / args.scenario.stem
-    check_output_dir(out, "--out", (f"timeseries.{args.format}", *RESULT_FILES))
+    check_output_dir(out, "--out", (f"timeseries.{args.format}", *RESULT_FILES,
+                                    *(("report.html",) if args.report else ())))
     with tempfile.TemporaryDirectory(prefix="mscosim_ssp_") as tmp:
         system = read_system(args.scenario, Path(tmp), args.step)
         changes = {k: v for k, v in (("stop_time", args.duration), ("method", args.method))
@@ -107,6 +108,7 @@ def _cmd_run_archive(args: argparse.Namespace) -> int:
     paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
                             out, "--out", result.name)
     print(f"wrote {', '.join(str(p) for p in paths)}")
+    _maybe_report(args, paths[0].parent)
     return 0 if result.complete else 3
 
 
@@ -139,7 +141,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if changes:
         scenario = scenario.replace(**changes)
     out = Path(args.out) if args.out else Path("out") / scenario.name
-    check_output_dir(out, "--out", (f"timeseries.{args.format}", *RESULT_FILES))
+    check_output_dir(out, "--out", (f"timeseries.{args.format}", *RESULT_FILES,
+                                    *(("report.html",) if args.report else ())))
     if args.reference:
         from orchestrator.analysis.reference import run_reference
 
@@ -151,7 +154,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
     paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
                             out, "--out", scenario.name)
     print(f"wrote {', '.join(str(p) for p in paths)}")
+    _maybe_report(args, paths[0].parent)
     return 0 if result.complete else 3
+
+
+def _maybe_report(args: argparse.Namespace, folder: Path) -> None:
+    """``--report``: the folder's report.html, after its results are safely written."""
+    if getattr(args, "report", False):
+        from orchestrator.reports.folders import report_and_say
+
+        report_and_say(folder)
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from orchestrator.reports.folders import report_and_say
+
+    report_and_say(args.dir)
+    return 0
 
 
 def _reproduce_validation(args: argparse.Namespace, out: Path) -> int:
@@ -284,8 +303,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("parquet", "csv"), default="parquet",
                    help="time-series file format (default parquet: about 10 times faster "
                    "to write than CSV)")
+    A.add_report(p)
     A.add_fmus(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("report", help="write report.html, an interactive page of a ride, "
+                       "comparison, sweep or optimisation folder (docs/reports.md)")
+    p.add_argument("dir", type=A.input_dir("results"), help="the --out folder of `mscosim "
+                   "run`, `compare`, `sweep` or `optimize`")
+    p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("reproduce", help="reproduce the seed paper's results, or validate "
                        "the model chain against published sickness experiments")
@@ -345,6 +371,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{len(run.table)} rides: {run.ran} run now, {run.skipped} already done; "
           f"status {counts}; {run.wall_time_s:.1f} s")
     print(f"wrote {run.out / 'sweep.csv'} and the report plots in {run.out}")
+    _maybe_report(args, run.out)
     return 0 if (run.table["status"] == "ok").all() else 3
 
 
@@ -365,6 +392,7 @@ def _register_sweep(sub: argparse._SubParsersAction) -> None:
     A.add_engine(p, "local worker processes (default: one per core)")
     p.add_argument("--yes", action="store_true", help="run a design of more than 2000 rides "
                    "(refused without it)")
+    A.add_report(p)
     A.add_fmus(p)
     p.set_defaults(func=_cmd_sweep)
     p = sub.add_parser("sweep-report", help="sweep.csv, plots and sensitivity indices of a "

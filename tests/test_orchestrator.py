@@ -204,7 +204,7 @@ def test_a_steering_that_turns_nan_is_refused_before_the_ride(fmu_dir, monkeypat
 
 
 def test_plot_envelope_keeps_every_peak_at_plot_resolution():
-    from orchestrator.analysis.plots import envelope
+    from orchestrator.analysis.decimation import envelope
 
     rng = np.random.default_rng(3)
     t = np.arange(144_001) * 0.05  # a 2-hour ride's rows

@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from orchestrator.analysis.decimation import envelope, time_axis  # noqa: E402
+
 
 def _save(fig: plt.Figure, path: Path) -> Path:
     """Lay out, write (110 dpi) and close a figure; returns its path."""
@@ -19,33 +21,6 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
-
-
-def _time_axis(t: np.ndarray) -> tuple[np.ndarray, str]:
-    return (t / 60.0, "time (min)") if t[-1] > 600.0 else (t, "time (s)")
-
-
-#: Runs of samples per line in a time-series panel (the panels are 880 px wide).
-ENVELOPE_BINS = 2000
-
-
-def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[np.ndarray,
-                                                                                np.ndarray]:
-    """A long line reduced to what a plot of it can show: the samples cut into ``bins`` runs,
-    each drawn as its smallest and largest value in time order (min-max decimation). At a
-    resolution of fewer than ``bins`` pixels the line looks the same, peaks included; drawing
-    144 000 points per panel made the plots the slowest part of writing a 2-hour result.
-    Series shorter than four samples per run are returned as they are."""
-    size = len(t) // bins
-    if size < 4:
-        return t, y
-    m = size * bins
-    tb, yb = t[:m].reshape(bins, size), y[:m].reshape(bins, size)
-    lo, hi = yb.argmin(axis=1), yb.argmax(axis=1)  # a NaN is kept: the line breaks there
-    rows = np.arange(bins)[:, None]
-    pick = np.sort(np.column_stack((lo, hi)), axis=1)
-    return (np.concatenate((tb[rows, pick].ravel(), t[m:])),
-            np.concatenate((yb[rows, pick].ravel(), y[m:])))
 
 
 def plot_panels(
@@ -64,7 +39,7 @@ def plot_panels(
     panels = [p for p in panels if p[0] in df.columns]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 1.9 * len(panels) + 0.6), sharex=True)
     axes = np.atleast_1d(axes)
-    t, xlabel = _time_axis(df["time"].to_numpy())
+    t, xlabel = time_axis(df["time"].to_numpy())
     for ax, (column, label, scale) in zip(axes, panels):
         ax.plot(*envelope(t, df[column].to_numpy() * scale), lw=0.6,
                 label=overlays[column][0] if column in overlays else None)

@@ -9,10 +9,16 @@ sweep's Dask engine (orchestrator.studies.sweep_engine).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from orchestrator import arguments as A
+from orchestrator.errors import UserError
+
+COMPARE_SIGNALS = ("msi", "conflict", "head_fy", "head_roll", "lat_acc", "speed")
+"""Time-series columns kept for the report unless ``--signals`` names others."""
+SERIES = "series"
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -33,8 +39,13 @@ def label(scenario: Any) -> str:
 
 
 def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None,
-            workers: int | None = None, scheduler: str | None = None) -> pd.DataFrame:
-    """Run each scenario, write compare.csv, compare.md and compare_msi.png into ``out``."""
+            workers: int | None = None, scheduler: str | None = None,
+            signals: Sequence[str] = COMPARE_SIGNALS) -> pd.DataFrame:
+    """Run each scenario, write compare.csv, compare.md and compare_msi.png into ``out``,
+    and each ride's ``signals`` (columns of its time series) into ``series/ride-N.parquet``
+    for the report."""
+    import json
+
     import pandas as pd
 
     from orchestrator.analysis.plots import plt
@@ -45,15 +56,25 @@ def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None,
     scenarios = [load(p) for p in paths]  # every file checked before the first ride
     if duration:
         scenarios = [s.replace(duration=duration) for s in scenarios]
+    if tuple(signals) != COMPARE_SIGNALS:
+        from orchestrator.build.fmu_build import ensure_fmus
+
+        check_signals(scenarios, ensure_fmus(fmu_dir), signals)
     check_output_dir(out, "--out")
     rows, curves = [], {}
-    for s, result in zip(scenarios, run_many(scenarios, fmu_dir, workers, scheduler,
-                                             series=("time", "msi", "head_fy"))):
+    (out / SERIES).mkdir(exist_ok=True)
+    kept = tuple(dict.fromkeys(("time", "msi", "head_fy", *signals)))
+    for i, (s, result) in enumerate(zip(scenarios, run_many(scenarios, fmu_dir, workers,
+                                                            scheduler, series=kept))):
         name = label(s)
+        series = None
         if len(result.df):
             curves[name] = result.df[["time", "msi"]]
+            series = f"{SERIES}/ride-{i}.parquet"
+            result.df.to_parquet(out / series, index=False)
         row = {"ride": name, "duration_s": result.summary.get("simulated_s"),
-               "complete": result.complete, "message": result.message or None}
+               "complete": result.complete, "message": result.message or None,
+               "series": series}
         row.update({k: result.summary.get(k) for k in COLUMNS})
         if row["head_fy_rms"] is None and "head_fy" in result.df:  # rides without a controller
             row["head_fy_rms"] = float((result.df["head_fy"] ** 2).mean() ** 0.5)
@@ -61,7 +82,8 @@ def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None,
     table = pd.DataFrame(rows)
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "compare.csv", index=False)
-    (out / "compare.md").write_text(markdown(table) + "\n")
+    (out / "compare.json").write_text(json.dumps({"signals": list(signals)}) + "\n")
+    (out / "compare.md").write_text(markdown(table.drop(columns="series")) + "\n")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for name, df in curves.items():
         ax.plot(df["time"] / 60.0, df["msi"], label=name)
@@ -72,6 +94,23 @@ def compare(paths: list[Path], fmu_dir: Path, out: Path, duration: float | None,
     fig.savefig(out / "compare_msi.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
     return table
+
+
+def check_signals(scenarios: Sequence[Any], fmu_dir: Path, signals: Sequence[str]) -> None:
+    """Refuse, before any ride, a signal that is a column of none of the rides."""
+    import difflib
+
+    from orchestrator.cosim.scenario_system import system_of
+
+    columns = {"time"}
+    for s in scenarios:
+        columns |= {c for c, _, _ in system_of(s, fmu_dir).recorded()}
+    for name in signals:
+        if name not in columns:
+            close = difflib.get_close_matches(name, sorted(columns), n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise UserError(f"--signals {name}: no ride records a column of that name; {hint}"
+                            "docs/fmus.md lists each FMU's outputs")
 
 
 def markdown(table: pd.DataFrame) -> str:
@@ -89,10 +128,22 @@ def _cmd(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     table = compare([Path(p) for p in args.scenarios], fmu_dir_of(args), out, args.duration,
-                    args.workers, args.scheduler)
-    print(markdown(table))
+                    args.workers, args.scheduler, args.signals)
+    print(markdown(table.drop(columns="series")))
     print(f"wrote {out / 'compare.csv'}, {out / 'compare.md'}, {out / 'compare_msi.png'}")
+    if args.report:
+        from orchestrator.reports.folders import report_and_say
+
+        report_and_say(out, "compare")
     return 0 if table["complete"].all() else 3
+
+
+def _signals(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names or not all(n.replace("_", "").replace(".", "").isalnum() for n in names):
+        raise argparse.ArgumentTypeError(f"{text!r}: give time-series column names separated "
+                                         "by commas, e.g. msi,lat_acc,head_roll")
+    return names
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -101,6 +152,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenarios", nargs="+", type=A.SCENARIO, help="scenario files (TOML)")
     A.add_duration(p, "shorten every ride")
     A.add_out(p, "out/compare", "output folder")
+    p.add_argument("--signals", type=_signals, default=COMPARE_SIGNALS,
+                   help="time-series columns the report overlays, comma-separated (default "
+                   f"{','.join(COMPARE_SIGNALS)})")
+    A.add_report(p)
     A.add_engine(p, "local Dask workers (default: one per ride, at most one per core)")
     A.add_fmus(p)
     p.set_defaults(func=_cmd)

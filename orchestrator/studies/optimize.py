@@ -8,7 +8,8 @@ study goes on. Every trial goes into ``trials.csv``; the study lives in ``DIR/op
 (SQLite) so a second call with the same DIR resumes it (only complete trials count);
 constraints are optuna's (a trial is feasible when every constraint value is <= 0); a
 convergence plot shows the objective of each trial and the best feasible so far, and the best
-point is re-run in this process and reported in ``best.json``.
+point is re-run in this process, reported in ``best.json`` and written as a ride folder in
+``DIR/best``.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from typing import Any
 from orchestrator import arguments as A
 from orchestrator.errors import UserError
 
+BEST_RIDE = "best"
+"""The folder of the best trial's re-run ride (time series, summary, plots)."""
 _CONSTRAINT = re.compile(r"^\s*([A-Za-z_][\w]*)\s*(<=|>=)\s*([-+0-9.eE]+)\s*$")
 
 
@@ -67,14 +70,14 @@ def parse_constraints(texts: list[str]) -> list[Constraint]:
     return out
 
 
-def ride(scenario: Any, fmu_dir: Path) -> dict[str, Any]:
-    """One ride in this process (the re-run of the best trial): its summary."""
+def ride(scenario: Any, fmu_dir: Path) -> Any:
+    """One ride in this process (the re-run of the best trial)."""
     from orchestrator.cosim.master import run_scenario
 
     result = run_scenario(scenario, fmu_dir, build=False)
     if not result.complete:
         raise UserError(f"trial ride stopped: {result.message}")
-    return result.summary
+    return result
 
 
 def _check_names(fmu: Path, vary: dict[str, tuple[float, float]]) -> None:
@@ -177,6 +180,7 @@ def _report(study: Any, base: Any, fixed: dict[str, float], fmu_dir: Path, objec
     import optuna
 
     from orchestrator.analysis.plots import plt
+    from orchestrator.exports.results import write_result
 
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     study.trials_dataframe().to_csv(out / "trials.csv", index=False)
@@ -200,7 +204,9 @@ def _report(study: Any, base: Any, fixed: dict[str, float], fmu_dir: Path, objec
     ax.grid(True, alpha=0.3)
     fig.savefig(out / "convergence.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
-    rerun = ride(base.replace(controller={**fixed, **best.params}), fmu_dir)
+    result = ride(base.replace(controller={**fixed, **best.params}), fmu_dir)
+    write_result(result, out / BEST_RIDE)
+    rerun = result.summary
     report = {"best_params": best.params, "best_trial": best.number, "objective": objective,
               "best_value": best.value, "rerun_value": rerun[objective], "trials": len(done),
               "rerun_summary": _numeric(rerun)}
@@ -225,8 +231,13 @@ def _cmd(args: argparse.Namespace) -> int:
                       parse_constraints(args.constraint), args.trials, out, args.seed,
                       args.workers, args.scheduler)
     print(json.dumps({k: v for k, v in report.items() if k != "rerun_summary"}, indent=2))
-    print(f"wrote {out / 'trials.csv'}, {out / 'convergence.png'}, {out / 'best.json'} "
-          f"(study {out / 'optuna.db'}: run again to resume)")
+    print(f"wrote {out / 'trials.csv'}, {out / 'convergence.png'}, {out / 'best.json'}, "
+          f"the best ride in {out / BEST_RIDE} (study {out / 'optuna.db'}: run again to "
+          "resume)")
+    if args.report:
+        from orchestrator.reports.folders import report_and_say
+
+        report_and_say(out, "optimize")
     return 0
 
 
@@ -246,5 +257,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     A.add_duration(p, "shorten the ride")
     A.add_engine(p, "local Dask workers (default: one per core)")
     A.add_out(p, "out/optimize_<name>", "study folder")
+    A.add_report(p)
     A.add_fmus(p)
     p.set_defaults(func=_cmd)
