@@ -43,6 +43,12 @@ def test_msi_command_writes_series_summary_and_plot(tmp_path, capsys, svc_fmu):
     assert summary["msi_30min"] < summary["msi_final"]
     assert "msi_60min" not in summary
     assert "msi_30min" in printed and "msi_final" in printed
+    # The folder makes a ride page too: MSI and conflict, decimated (37 201 rows).
+    assert main(["report", str(out)]) == 0
+    page = (out / "report.html").read_text()
+    assert '"titles": ["MSI (%)", "conflict (m/s\\u00b2)"], "traces": [1, 1], ' \
+           '"rows": 37201' in page
+    assert "decimated to 5201 points" in page
 
 
 @pytest.mark.parametrize("case, message", [

@@ -71,6 +71,21 @@ def test_a_route_ride_report_in_chromium(browser, route_ride):
     times = opened.js("Array.from(document.getElementById('route-map')._fullData[0]"
                       ".customdata, c => c[0])")
     np.testing.assert_allclose(times, df["time"], atol=1e-4)
+    # Hovering a point of the road names its time, station, speed, a_y and a_x.
+    row = df.iloc[250]
+    opened.page.locator("#route-map").scroll_into_view_if_needed()
+    x, y = opened.js("(() => { const gd = document.getElementById('route-map'), "
+                     "l = gd._fullLayout, d = gd._fullData[0], "
+                     "r = gd.querySelector('.nsewdrag').getBoundingClientRect(); "
+                     "return [r.left + l.xaxis.l2p(d.x[250]), r.top + l.yaxis.l2p(d.y[250])];"
+                     " })()")
+    opened.page.mouse.move(x, y)
+    opened.page.wait_for_timeout(300)
+    hover = opened.js("document.querySelector('#route-map .hoverlayer').textContent")
+    for text in (f"t = {row['time']:.1f} s", f"station {row['station']:.0f} m",
+                 f"speed {row['speed'] * 3.6:.1f} km/h", f"a_y {row['lat_acc']:.2f} m/s²",
+                 f"a_x {row['long_acc']:.2f} m/s²"):
+        assert text in hover
     for div in ("panels", "route-map"):
         assert coloured_fraction(opened.page.locator(f"#{div}").screenshot()) > 0.005, div
     opened.page.close()

@@ -95,6 +95,16 @@ def test_report_refuses_what_is_no_results_folder(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
 
 
+def test_damaged_study_files_are_named_not_a_traceback(tmp_path):
+    (tmp_path / "best.json").write_text('{"objective": "msi_final", "trials": ')  # cut short
+    (tmp_path / "trials.csv").write_text("number,value,state\n0,1.0,COMPLETE\n")
+    with pytest.raises(UserError, match=r"optimize results cannot be read .*JSONDecodeError"):
+        write_report(tmp_path)
+    (tmp_path / "best.json").write_text('{"objective": "msi_final"}')  # keys missing
+    with pytest.raises(UserError, match="run `mscosim optimize` into it again"):
+        write_report(tmp_path)
+
+
 def test_a_report_that_cannot_be_written_keeps_the_results(ride_folder, tmp_path):
     import shutil
 

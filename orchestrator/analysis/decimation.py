@@ -23,7 +23,7 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[n
     144 000 points per panel made the plots the slowest part of writing a 2-hour result.
     Series shorter than four samples per run are returned as they are."""
     size = len(t) // bins
-    if size < 4:
+    if envelope_points(len(t), bins) == len(t):
         return t, y
     m = size * bins
     tb, yb = t[:m].reshape(bins, size), y[:m].reshape(bins, size)
@@ -32,3 +32,9 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[n
     pick = np.sort(np.column_stack((lo, hi)), axis=1)
     return (np.concatenate((tb[rows, pick].ravel(), t[m:])),
             np.concatenate((yb[rows, pick].ravel(), y[m:])))
+
+
+def envelope_points(rows: int, bins: int = ENVELOPE_BINS) -> int:
+    """How many points :func:`envelope` draws of ``rows`` samples: all of them below four
+    samples per run, else two per run and the rows past the last full run."""
+    return rows if rows // bins < 4 else 2 * bins + rows % bins

@@ -7,7 +7,6 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from orchestrator.analysis.decimation import envelope
@@ -33,7 +32,7 @@ def overlay_figure(rides: Mapping[str, pd.DataFrame], signals: Sequence[str]) ->
             if signal not in df:
                 continue
             x, y = envelope(t, df[signal].to_numpy() * rf.signal_panel(signal)[1])
-            fig.add_trace(go.Scatter(x=x.astype(np.float32), y=y.astype(np.float32),
+            fig.add_trace(go.Scatter(x=rf.single(x), y=rf.single(y),
                                      name=name, legendgroup=name, showlegend=row == 1,
                                      mode="lines", line={"width": 1, "color": colour}),
                           row=row, col=1)
@@ -49,9 +48,11 @@ def compare_report(folder: Path, plotly_js: str = "inline") -> Path:
     table = pd.read_csv(folder / "compare.csv")
     rides = {}
     if "series" in table:
-        for name, rel in zip(table["ride"], table["series"]):
+        names = table["ride"].astype(str)
+        for i, (name, rel) in enumerate(zip(names, table["series"])):
             if isinstance(rel, str) and (folder / rel).is_file():
-                rides[name] = pd.read_parquet(folder / rel)
+                key = name if (names == name).sum() == 1 else f"{name} [{i + 1}]"
+                rides[key] = pd.read_parquet(folder / rel)
     page = Page(f"Comparison of {len(table)} rides", "compare")
     signals = [s for s in _signals(folder, rides) if any(s in df for df in rides.values())]
     if rides and signals:

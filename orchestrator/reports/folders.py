@@ -18,6 +18,10 @@ MARKERS = {
 }
 
 
+#: The command that makes each kind of folder, for the message when one cannot be read.
+COMMANDS = {SWEEP: "sweep", OPTIMIZE: "optimize", COMPARE: "compare", RIDE: "run"}
+
+
 def report_kind(folder: Path) -> str:
     """The kind of results folder ``folder`` is; UserError naming what a report needs."""
     folder = Path(folder)
@@ -44,6 +48,9 @@ def write_report(folder: Path, kind: str | None = None) -> Path:
     except OSError as exc:
         raise UserError(f"cannot write the report in {folder} ({exc.strerror or exc}); choose "
                         "a folder you can write to") from None
+    except (ValueError, KeyError, TypeError) as exc:  # a file cut short or edited by hand
+        raise UserError(f"{folder}: its {kind} results cannot be read ({type(exc).__name__}: "
+                        f"{exc}); run `mscosim {COMMANDS[kind]}` into it again") from None
 
 
 def report_and_say(folder: Path, kind: str | None = None) -> Path:

@@ -14,7 +14,7 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -179,7 +179,3 @@ def _atomic_write(path: Path, text: str) -> None:
 def link_map(panels_id: str, map_id: str, time_scale: float) -> str:
     """The script that dims the map outside the panels' zoomed time window."""
     return f"mscosimLinkMap({json.dumps(panels_id)}, {json.dumps(map_id)}, {time_scale!r});"
-
-
-def numeric_columns(df: pd.DataFrame, columns: Sequence[str]) -> list[str]:
-    return [c for c in columns if c in df and pd.api.types.is_numeric_dtype(df[c])]

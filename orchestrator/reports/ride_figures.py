@@ -88,7 +88,7 @@ def present_panels(df: pd.DataFrame, panels: Sequence[Panel] = RIDE_PANELS) -> l
     return out
 
 
-def _f4(values: np.ndarray) -> np.ndarray:
+def single(values: np.ndarray) -> np.ndarray:
     # Single precision halves the page; a 2-hour time axis keeps 0.5 ms resolution.
     return np.asarray(values, dtype=np.float32)
 
@@ -112,7 +112,7 @@ def panels_figure(df: pd.DataFrame, panels: Sequence[Panel],
             lines += extra.get(line.column, [])
         for label, values in lines:
             x, y = envelope(t, np.asarray(values, dtype=float))
-            fig.add_trace(go.Scatter(x=_f4(x), y=_f4(y), name=label, mode="lines",
+            fig.add_trace(go.Scatter(x=single(x), y=single(y), name=label, mode="lines",
                                      line={"width": 1}, legendgroup=str(row),
                                      legendgrouptitle_text=panel.title if label == lines[0][0]
                                      else None), row=row, col=1)
@@ -142,7 +142,7 @@ def _colour(values: np.ndarray, title: str, low: float | None = None) -> dict:
     percentile, so that one spike does not wash out the rest."""
     hi = float(np.nanpercentile(values, 99)) if len(values) else 1.0
     lo = min(0.0, float(np.nanmin(values))) if low is None else low
-    return {"marker.color": [_f4(values)], "marker.cmin": lo, "marker.cmax": max(hi, lo + 1e-6),
+    return {"marker.color": [single(values)], "marker.cmin": lo, "marker.cmax": max(hi, lo + 1e-6),
             "marker.colorbar.title.text": title}
 
 
@@ -173,7 +173,7 @@ def route_map(df: pd.DataFrame) -> tuple[object, int] | None:
         colourings["|a_y|"] = _colour(a_y, "|a_y|<br>(m/s²)")
     first = colourings["MSI growth"]
     fig = go.Figure(go.Scattergl(
-        x=_f4(d["x"]), y=_f4(d["y"]), mode="markers", customdata=_f4(custom), name="road",
+        x=single(d["x"]), y=single(d["y"]), mode="markers", customdata=single(custom), name="road",
         marker={"size": 5, "color": first["marker.color"][0], "colorscale": "YlOrRd",
                 "cmin": first["marker.cmin"], "cmax": first["marker.cmax"],
                 "colorbar": {"title": {"text": first["marker.colorbar.title.text"]}}},
@@ -181,7 +181,7 @@ def route_map(df: pd.DataFrame) -> tuple[object, int] | None:
                        "speed %{customdata[2]:.1f} km/h<br>a_y %{customdata[3]:.2f} m/s²<br>"
                        "a_x %{customdata[4]:.2f} m/s²<br>MSI %{customdata[6]:.3f} %, "
                        "growing %{customdata[5]:.3f} %/min<extra></extra>")))
-    fig.add_trace(go.Scatter(x=_f4(d["x"].iloc[:1]), y=_f4(d["y"].iloc[:1]), mode="markers",
+    fig.add_trace(go.Scatter(x=single(d["x"].iloc[:1]), y=single(d["y"].iloc[:1]), mode="markers",
                              marker={"symbol": "triangle-right", "size": 14, "color": "black"},
                              name="start", hoverinfo="skip"))
     fig.update_yaxes(scaleanchor="x", scaleratio=1.0, title_text="y (m)")

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from orchestrator.analysis.decimation import ENVELOPE_BINS, time_axis
+from orchestrator.analysis.decimation import ENVELOPE_BINS, envelope_points, time_axis
 from orchestrator.errors import UserError
 from orchestrator.reports import ride_figures as rf
 from orchestrator.reports.html_page import Page, figure_html, link_map, table_html
@@ -35,11 +35,12 @@ def read_ride(folder: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
     missing or unreadable."""
     folder = Path(folder)
     summary_path = folder / "summary.json"
-    series = [folder / n for n in ("timeseries.parquet", "timeseries.csv")
+    series = [folder / n for n in ("timeseries.parquet", "timeseries.csv", "msi.csv")
               if (folder / n).is_file()]
     if not series or not summary_path.is_file():
         raise UserError(f"{folder} is not a ride folder: it needs timeseries.parquet (or .csv) "
-                        "and summary.json, as `mscosim run --out` writes them")
+                        "and summary.json, as `mscosim run --out` writes them (or msi.csv, "
+                        "as `mscosim msi` does)")
     try:
         df = (_read_parquet(series[0]) if series[0].suffix == ".parquet"
               else pd.read_csv(series[0]))
@@ -96,37 +97,8 @@ def add_ride(page: Page, df: pd.DataFrame, summary: dict[str, Any],
              more: Sequence[rf.Panel] = (), prefix: str = "") -> None:
     """The ride's sections on ``page``, with ``more`` panels after the ride's own; ``prefix``
     keeps element ids apart when one page holds more than a ride."""
-    panels = [*rf.present_panels(df), *more]
-    if not panels:
-        raise UserError("the time series has none of the columns a ride report draws ("
-                        + ", ".join(line.column for p in rf.RIDE_PANELS for line in p.lines)
-                        + ")")
-    extra = _iso_line(df) if "msi" in df else {}
-    fig = rf.panels_figure(df, panels, extra)
-    rows = len(df)
-    points = min(rows, 2 * ENVELOPE_BINS)
-    note = (f"{rows} output rows; drag across a panel to zoom, every panel follows; "
-            "double-click to zoom out. "
-            + (f"Each line is decimated to {points} points (the minimum and maximum of each "
-               f"of {ENVELOPE_BINS} runs of samples, so peaks stay)." if points < rows
-               else "Every row is drawn."))
-    page.add("Time series", figure_html(fig, prefix + PANELS_ID), note)
-    traces = [len(p.lines) + sum(len(extra.get(line.column, [])) for line in p.lines)
-              for p in panels]
-    page.meta.setdefault("panels", {})[prefix + PANELS_ID] = {
-        "titles": [p.title for p in panels], "traces": traces, "rows": rows}
-    drawn = rf.route_map(df)
-    if drawn is not None:
-        fig_map, stride = drawn
-        shown = len(range(0, rows, stride))
-        page.add("The road from above", figure_html(fig_map, prefix + MAP_ID),
-                 f"Coloured by the MSI's growth rate (%/min); {shown} points, one per "
-                 + ("output row" if stride == 1 else f"{stride} output rows")
-                 + ". Zoom the time panels and the map dims what lies outside that window.")
-        page.meta.setdefault("maps", {})[prefix + MAP_ID] = {"points": shown,
-                                                             "stride": stride}
-        scale = 60.0 if time_axis(df["time"].to_numpy())[1].endswith("(min)") else 1.0
-        page.scripts.append(link_map(prefix + PANELS_ID, prefix + MAP_ID, scale))
+    _add_panels(page, df, [*rf.present_panels(df), *more], prefix)
+    _add_map(page, df, prefix)
     doses = dose_table(summary)
     if doses is not None:
         page.add("ISO 2631-1 doses", table_html(doses, prefix + "doses"),
@@ -135,10 +107,40 @@ def add_ride(page: Page, df: pd.DataFrame, summary: dict[str, Any],
     page.add("Summary", table_html(summary_table(summary), prefix + "summary"))
 
 
-def ride_page(df: pd.DataFrame, summary: dict[str, Any], title: str) -> Page:
-    page = Page(title, "ride")
-    add_ride(page, df, summary)
-    return page
+def _add_panels(page: Page, df: pd.DataFrame, panels: list[rf.Panel], prefix: str) -> None:
+    if not panels:
+        raise UserError("the time series has none of the columns a ride report draws ("
+                        + ", ".join(line.column for p in rf.RIDE_PANELS for line in p.lines)
+                        + ")")
+    extra = _iso_line(df) if "msi" in df else {}
+    rows, points = len(df), envelope_points(len(df))
+    note = (f"{rows} output rows; drag across a panel to zoom, every panel follows; "
+            "double-click to zoom out. "
+            + (f"Each line is decimated to {points} points (the minimum and maximum of each "
+               f"of {ENVELOPE_BINS} runs of samples, so peaks stay)." if points < rows
+               else "Every row is drawn."))
+    page.add("Time series", figure_html(rf.panels_figure(df, panels, extra),
+                                        prefix + PANELS_ID), note)
+    traces = [len(p.lines) + sum(len(extra.get(line.column, [])) for line in p.lines)
+              for p in panels]
+    page.meta.setdefault("panels", {})[prefix + PANELS_ID] = {
+        "titles": [p.title for p in panels], "traces": traces, "rows": rows}
+
+
+def _add_map(page: Page, df: pd.DataFrame, prefix: str) -> None:
+    drawn = rf.route_map(df)
+    if drawn is None:
+        return
+    fig, stride = drawn
+    shown = len(range(0, len(df), stride))
+    page.add("The road from above", figure_html(fig, prefix + MAP_ID),
+             f"Coloured by the MSI's growth rate (%/min; the buttons switch to the conflict "
+             f"or |a_y|); {shown} points, one per "
+             + ("output row" if stride == 1 else f"{stride} output rows")
+             + ". Zoom the time panels and the map dims what lies outside that window.")
+    page.meta.setdefault("maps", {})[prefix + MAP_ID] = {"points": shown, "stride": stride}
+    scale = 60.0 if time_axis(df["time"].to_numpy())[1].endswith("(min)") else 1.0
+    page.scripts.append(link_map(prefix + PANELS_ID, prefix + MAP_ID, scale))
 
 
 def ride_report(folder: Path, plotly_js: str = "inline") -> Path:
@@ -146,4 +148,6 @@ def ride_report(folder: Path, plotly_js: str = "inline") -> Path:
     title = f"Ride: {summary.get('scenario', Path(folder).name)}"
     if summary.get("complete") is False:
         title += " (incomplete)"
-    return ride_page(df, summary, title).write(Path(folder) / "report.html", plotly_js)
+    page = Page(title, "ride")
+    add_ride(page, df, summary)
+    return page.write(Path(folder) / "report.html", plotly_js)
