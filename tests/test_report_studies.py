@@ -124,7 +124,7 @@ def test_a_sweep_report_has_parallel_axes_indices_and_ride_links(browser, sweep)
     # Every ride's series was kept: each row links to a ride page that opens without error.
     hrefs = opened.js("Array.from(document.querySelectorAll('#rides a')).map(a => "
                       "a.getAttribute('href'))")
-    assert len(hrefs) == 16 and (out / "rides" / "plotly.min.js").is_file()
+    assert len(hrefs) == 16 and len(list((out / "rides").glob("plotly-*.min.js"))) == 1
     ride = open_report(browser, out / hrefs[0])
     assert ride.errors == [] and ride.requests == []
     # The series kept: MSI and head roll on the ride's own panels, lat_acc on one of its own.

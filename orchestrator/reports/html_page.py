@@ -2,8 +2,8 @@
 
 The page needs no network when it is opened: Plotly's JavaScript is either inlined in the page
 (``plotly_js="inline"``, one self-contained file) or written once beside it as
-``plotly.min.js`` (``"beside"``, for the many ride pages of a sweep, which would otherwise
-repeat the same 4.8 MB each). A small script of our own sorts a table when its header is
+``plotly-VERSION.min.js`` (``"beside"``, for the many ride pages of a sweep, which would
+otherwise repeat the same 4.8 MB each). A small script of our own sorts a table when its header is
 clicked and dims the route map outside the time window the panels are zoomed to.
 """
 
@@ -138,7 +138,8 @@ class Page:
         self.sections.append(f"<h2>{html.escape(heading)}</h2>{note_html}{body}")
 
     def render(self, plotly_js: str) -> str:
-        meta = json.dumps({"kind": self.kind, **self.meta}, default=float)
+        # "</" would end the script element early; JSON allows it escaped.
+        meta = json.dumps({"kind": self.kind, **self.meta}, default=float).replace("</", "<\\/")
         scripts = "".join(f"<script>{s}</script>" for s in self.scripts)
         return (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
                 f'<title>{html.escape(self.title)}</title><style>{_STYLE}</style>'
@@ -150,16 +151,17 @@ class Page:
     def write(self, path: Path, plotly_js: str = "inline") -> Path:
         """Write the page to ``path``: the whole file appears at once (a reader never sees
         half a page) and an existing report is replaced only when the new one is complete."""
+        import plotly
         from plotly.offline import get_plotlyjs
 
         path = Path(path)
         if plotly_js == "inline":
             tag = f"<script>{get_plotlyjs()}</script>"
-        else:
-            beside = path.parent / "plotly.min.js"
+        else:  # versioned: a page never loads another Plotly than the one that wrote it
+            beside = path.parent / f"plotly-{plotly.__version__}.min.js"
             if not beside.is_file():
                 _atomic_write(beside, get_plotlyjs())
-            tag = '<script src="plotly.min.js"></script>'
+            tag = f'<script src="{beside.name}"></script>'
         _atomic_write(path, self.render(tag))
         return path
 

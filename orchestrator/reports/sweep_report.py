@@ -93,7 +93,7 @@ def sweep_report(folder: Path, plotly_js: str = "inline") -> Path:
 
 
 def _ride_pages(folder: Path, table: pd.DataFrame, series: Path) -> dict[int, str]:
-    """A report for each ride whose series was kept, beside one shared plotly.min.js."""
+    """A report for each ride whose series was kept, beside one shared plotly-VERSION.min.js."""
     links = {}
     out = folder / "rides"
     for pos, (key, status) in enumerate(zip(table["ride"], table["status"])):
