@@ -49,6 +49,12 @@ def test_run_report_writes_one_self_contained_page(ride_folder):
     assert panels["titles"][:2] == ["MSI (%)", "conflict (m/s²)"]
     assert "maps" not in meta  # case2-2 is no route ride
     assert "ISO 2631-1 doses" in page and "msdv_z" in page
+    # The running ISO 2631-1 MSI is written with the series (the page draws it without
+    # scipy.signal); it ends at the summary's value.
+    series = pd.read_parquet(ride_folder / "timeseries.parquet")
+    summary = json.loads((ride_folder / "summary.json").read_text())
+    assert series["msi_iso"].iloc[-1] == pytest.approx(summary["msi_iso"], rel=1e-12)
+    assert panels["traces"][0] == 2 and "ISO 2631-1 MSI = MSDV_z" in page
 
 
 def test_the_map_thins_only_past_its_limit():

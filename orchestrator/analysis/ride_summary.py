@@ -9,6 +9,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+ISO_COLUMN = "msi_iso"
+"""The running ISO 2631-1 MSI (MSDV_z/3, %; head, else seat) in a written time series: the
+ride's own columns and this one."""
+
 #: (summary key, column, scale) of the amplitudes reported for the ride's second half.
 AMPLITUDES: tuple[tuple[str, str, float], ...] = (
     ("lat_acc_amplitude", "lat_acc", 1.0),

@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from orchestrator.analysis import plots
+from orchestrator.analysis.ride_summary import ISO_COLUMN
 from orchestrator.cosim.master import Result
 
 RIDE_PANELS = (
@@ -32,6 +33,16 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     df = result.df
+    overlay = {}
+    if len(df) > 1:
+        # scipy.signal: not imported before the ride (Ctrl-C must reach it).
+        from orchestrator.analysis import iso2631
+
+        overlay = iso2631.ride_overlay(df)
+        # The running ISO 2631-1 MSI is kept with the series, so that a report of this folder
+        # draws it without importing scipy.signal (1 s of a report's 3 s budget).
+        for _, lines in overlay.values():
+            df = df.assign(**{ISO_COLUMN: lines[0][1]})
     written = []
     series = out / f"timeseries.{fmt}"
     if fmt == "parquet":
@@ -46,15 +57,12 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
     path.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     written.append(path)
     if len(df) > 1:
-        # scipy.signal: not imported before the ride (Ctrl-C must reach it).
-        from orchestrator.analysis import iso2631
-
         title = f"{result.name}" + ("" if result.complete else " (incomplete)")
         panels = RIDE_PANELS
         if "speed" in df and df["speed"].max() - df["speed"].min() > 0.1:
             panels = (*RIDE_PANELS[:1], *LONGITUDINAL_PANELS, *RIDE_PANELS[1:])
         written.append(plots.plot_panels(df, panels, out / "ride.png", title=title,
-                                         overlays=iso2631.ride_overlay(df)))
+                                         overlays=overlay))
         late = df[df["time"] >= df["time"].iloc[-1] - ZOOM_S]
         written.append(plots.plot_panels(late, RIDE_PANELS[:4], out / "ride_zoom.png",
                                          title=f"{title}: last {ZOOM_S:.0f} s"))

@@ -142,8 +142,18 @@ def _colour(values: np.ndarray, title: str, low: float | None = None) -> dict:
     percentile, so that one spike does not wash out the rest."""
     hi = float(np.nanpercentile(values, 99)) if len(values) else 1.0
     lo = min(0.0, float(np.nanmin(values))) if low is None else low
-    return {"marker.color": [single(values)], "marker.cmin": lo, "marker.cmax": max(hi, lo + 1e-6),
-            "marker.colorbar.title.text": title}
+    return {"marker.color": [typed_array(values)], "marker.cmin": lo,
+            "marker.cmax": max(hi, lo + 1e-6), "marker.colorbar.title.text": title}
+
+
+def typed_array(values: np.ndarray) -> dict[str, str]:
+    """``values`` as plotly.js's typed-array spec (base64 float32), for arrays that Plotly's
+    own encoder leaves as JSON text: the restyle arguments of a menu (0.5 MB less per
+    2-hour map)."""
+    import base64
+
+    data = np.ascontiguousarray(values, dtype="<f4").tobytes()
+    return {"dtype": "f4", "bdata": base64.b64encode(data).decode("ascii")}
 
 
 def route_map(df: pd.DataFrame) -> tuple[object, int] | None:
@@ -174,7 +184,7 @@ def route_map(df: pd.DataFrame) -> tuple[object, int] | None:
     first = colourings["MSI growth"]
     fig = go.Figure(go.Scattergl(
         x=single(d["x"]), y=single(d["y"]), mode="markers", customdata=single(custom), name="road",
-        marker={"size": 5, "color": first["marker.color"][0], "colorscale": "YlOrRd",
+        marker={"size": 5, "color": single(growth), "colorscale": "YlOrRd",
                 "cmin": first["marker.cmin"], "cmax": first["marker.cmax"],
                 "colorbar": {"title": {"text": first["marker.colorbar.title.text"]}}},
         hovertemplate=("t = %{customdata[0]:.1f} s<br>station %{customdata[1]:.0f} m<br>"

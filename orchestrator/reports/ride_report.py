@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from orchestrator.analysis.decimation import ENVELOPE_BINS, envelope_points, time_axis
+from orchestrator.analysis.ride_summary import ISO_COLUMN
 from orchestrator.errors import UserError
 from orchestrator.reports import ride_figures as rf
 from orchestrator.reports.html_page import Page, figure_html, link_map, table_html
@@ -55,8 +56,8 @@ def read_ride(folder: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
 
 #: Columns a ride page reads besides its panels': the map, and the head attitude and
 #: vertical motion of the running ISO 2631-1 dose (orchestrator.analysis.iso2631).
-_ALSO_READ = ("time", "x", "y", "station", "speed", "lat_acc", "long_acc", "msi", "head_fz",
-              "head_roll", "head_pitch", "seat_az", "g_x", "g_y", "g_z")
+_ALSO_READ = ("time", "x", "y", "station", "speed", "lat_acc", "long_acc", "msi", ISO_COLUMN,
+              "head_fz", "head_roll", "head_pitch", "seat_az", "g_x", "g_y", "g_z")
 
 
 def _read_parquet(path: Path) -> pd.DataFrame:
@@ -87,10 +88,12 @@ def summary_table(summary: dict[str, Any]) -> pd.DataFrame:
 
 
 def _iso_line(df: pd.DataFrame) -> dict[str, list[tuple[str, np.ndarray]]]:
+    """The running ISO 2631-1 MSI for the MSI panel: the written column, else computed."""
+    if ISO_COLUMN in df:
+        return {"msi": [("ISO 2631-1 MSI = MSDV_z/3", df[ISO_COLUMN].to_numpy())]}
     from orchestrator.analysis.iso2631 import ride_overlay
 
-    overlay = ride_overlay(df)
-    return {col: lines for col, (_, lines) in overlay.items()}
+    return {col: lines for col, (_, lines) in ride_overlay(df).items()}
 
 
 def add_ride(page: Page, df: pd.DataFrame, summary: dict[str, Any],
