@@ -41,7 +41,7 @@ def write_result(result: Result, out: Path, fmt: str = "parquet") -> list[Path]:
         overlay = iso2631.ride_overlay(df)
         # The running ISO 2631-1 MSI is kept with the series, so that a report of this folder
         # draws it without importing scipy.signal (1 s of a report's 3 s budget).
-        for _, lines in overlay.values():
+        for _, lines in overlay.values():  # {"msi": (label, [(label, running MSI_ISO)])}
             df = df.assign(**{ISO_COLUMN: lines[0][1]})
     written = []
     series = out / f"timeseries.{fmt}"
