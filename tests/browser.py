@@ -67,6 +67,19 @@ def open_report(browser: Any, path: Path, width: int = 1280) -> Opened:
     return opened
 
 
+def drag(opened: Opened, box: dict[str, float], start: tuple[float, float],
+         stop: tuple[float, float], steps: int = 8) -> None:
+    """Drag the mouse across the element of bounding box ``box`` from ``start`` to ``stop``,
+    each (x, y) in fractions of its width and height."""
+    def at(fx: float, fy: float) -> tuple[float, float]:
+        return box["x"] + fx * box["width"], box["y"] + fy * box["height"]
+
+    opened.page.mouse.move(*at(*start))
+    opened.page.mouse.down()
+    opened.page.mouse.move(*at(*stop), steps=steps)
+    opened.page.mouse.up()
+
+
 def traces_per_panel(opened: Opened, div: str) -> list[int]:
     """The number of traces drawn on each subplot of a figure, top to bottom."""
     axes = opened.js(f"document.getElementById('{div}')._fullData.map(t => t.xaxis)")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from browser import coloured_fraction, launch, open_report, traces_per_panel
+from browser import coloured_fraction, drag, launch, open_report, traces_per_panel
 
 from orchestrator.analysis.decimation import ENVELOPE_BINS
 from orchestrator.cosim.master import run_scenario
@@ -47,11 +47,7 @@ def _drag(opened, div: str, subplot: int, start: float, stop: float) -> None:
     """Drag across a subplot's plot area from ``start`` to ``stop`` (fractions of its width)."""
     name = "xy" if subplot == 1 else f"x{subplot}y{subplot}"
     box = opened.page.locator(f"#{div} .draglayer .{name} .nsewdrag").bounding_box()
-    y = box["y"] + box["height"] / 2
-    opened.page.mouse.move(box["x"] + start * box["width"], y)
-    opened.page.mouse.down()
-    opened.page.mouse.move(box["x"] + stop * box["width"], y, steps=8)
-    opened.page.mouse.up()
+    drag(opened, box, (start, 0.5), (stop, 0.5))
     opened.page.wait_for_timeout(300)
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from browser import coloured_fraction, launch, open_report, traces_per_panel
+from browser import coloured_fraction, drag, launch, open_report, traces_per_panel
 from series_compare import RIDE_RTOL
 
 from orchestrator.reports.folders import write_report
@@ -113,11 +113,7 @@ def test_a_sweep_report_has_parallel_axes_indices_and_ride_links(browser, sweep)
     np.testing.assert_allclose(bars[1][2], ref["ST_conf"], rtol=5e-6)
     # Dragging a range on the metric's axis keeps only the rides inside it.
     box = opened.page.locator("#parallel .axis-brush").last.bounding_box()
-    x = box["x"] + box["width"] / 2
-    opened.page.mouse.move(x, box["y"] + 0.05 * box["height"])
-    opened.page.mouse.down()
-    opened.page.mouse.move(x, box["y"] + 0.5 * box["height"], steps=6)
-    opened.page.mouse.up()
+    drag(opened, box, (0.5, 0.05), (0.5, 0.5), steps=6)
     brushed = opened.js("document.getElementById('parallel')._fullData[0].dimensions[2]"
                         ".constraintrange")
     assert brushed is not None and brushed[0] < brushed[1]
