@@ -11,6 +11,7 @@ from pathlib import Path
 from orchestrator import arguments as A
 from orchestrator.cosim.system import GAUSS_SEIDEL, JACOBI
 from orchestrator.errors import SimulationError, UserError
+from orchestrator.reports.folders import report_and_say, report_if_asked
 
 RESULT_FILES = ("summary.json", "ride.png", "ride_zoom.png")
 
@@ -108,7 +109,7 @@ def _cmd_run_archive(args: argparse.Namespace) -> int:
     paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
                             out, "--out", result.name)
     print(f"wrote {', '.join(str(p) for p in paths)}")
-    _maybe_report(args, paths[0].parent)
+    report_if_asked(args, paths[0].parent)
     return 0 if result.complete else 3
 
 
@@ -154,21 +155,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     paths = write_or_rescue(lambda folder: write_result(result, folder, fmt=args.format),
                             out, "--out", scenario.name)
     print(f"wrote {', '.join(str(p) for p in paths)}")
-    _maybe_report(args, paths[0].parent)
+    report_if_asked(args, paths[0].parent)
     return 0 if result.complete else 3
 
 
-def _maybe_report(args: argparse.Namespace, folder: Path) -> None:
-    """``--report``: the folder's report.html, after its results are safely written."""
-    if getattr(args, "report", False):
-        from orchestrator.reports.folders import report_and_say
-
-        report_and_say(folder)
-
-
 def _cmd_report(args: argparse.Namespace) -> int:
-    from orchestrator.reports.folders import report_and_say
-
     report_and_say(args.dir)
     return 0
 
@@ -371,7 +362,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{len(run.table)} rides: {run.ran} run now, {run.skipped} already done; "
           f"status {counts}; {run.wall_time_s:.1f} s")
     print(f"wrote {run.out / 'sweep.csv'} and the report plots in {run.out}")
-    _maybe_report(args, run.out)
+    report_if_asked(args, run.out)
     return 0 if (run.table["status"] == "ok").all() else 3
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 from orchestrator.errors import UserError
 
@@ -61,3 +62,9 @@ def report_and_say(folder: Path, kind: str | None = None) -> Path:
     print(f"wrote {path} ({size:.1f} MB in {time.perf_counter() - t0:.1f} s); open it in a "
           "browser, it needs no network")
     return path
+
+
+def report_if_asked(args: Any, folder: Path, kind: str | None = None) -> None:
+    """A command's ``--report``: the folder's report.html, once its results are written."""
+    if getattr(args, "report", False):
+        report_and_say(folder, kind)

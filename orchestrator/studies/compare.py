@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from orchestrator import arguments as A
 from orchestrator.errors import UserError
+from orchestrator.reports.folders import report_if_asked
 
 COMPARE_SIGNALS = ("msi", "conflict", "head_fy", "head_roll", "lat_acc", "speed")
 """Time-series columns kept for the report unless ``--signals`` names others."""
@@ -131,10 +132,7 @@ def _cmd(args: argparse.Namespace) -> int:
                     args.workers, args.scheduler, args.signals)
     print(markdown(table.drop(columns="series")))
     print(f"wrote {out / 'compare.csv'}, {out / 'compare.md'}, {out / 'compare_msi.png'}")
-    if args.report:
-        from orchestrator.reports.folders import report_and_say
-
-        report_and_say(out, "compare")
+    report_if_asked(args, out, "compare")
     return 0 if table["complete"].all() else 3
 
 

@@ -25,6 +25,7 @@ from typing import Any
 
 from orchestrator import arguments as A
 from orchestrator.errors import UserError
+from orchestrator.reports.folders import report_if_asked
 
 BEST_RIDE = "best"
 """The folder of the best trial's re-run ride (time series, summary, plots)."""
@@ -234,10 +235,7 @@ def _cmd(args: argparse.Namespace) -> int:
     print(f"wrote {out / 'trials.csv'}, {out / 'convergence.png'}, {out / 'best.json'}, "
           f"the best ride in {out / BEST_RIDE} (study {out / 'optuna.db'}: run again to "
           "resume)")
-    if args.report:
-        from orchestrator.reports.folders import report_and_say
-
-        report_and_say(out, "optimize")
+    report_if_asked(args, out, "optimize")
     return 0
 
 
